@@ -1,2 +1,2 @@
-add_executable(isomatch_benchmark isomatch_benchmark.cpp)
+add_executable(isomatch_benchmark isomatch_benchmark.cpp shape_features.cpp report.cpp)
 target_link_libraries(isomatch_benchmark PRIVATE isomatch)

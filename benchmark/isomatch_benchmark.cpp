@@ -1,29 +1,27 @@
-// isomatch_benchmark: the retrieval experiment of the paper's §5 on a data set, with timings.
+// isomatch_benchmark: the retrieval experiment of the paper's §5 (Tables 1 and 2, Fig. 12) on a
+// data set, with our methods, the baselines and their timings.
 //
 // Without arguments it runs on the embedded default data: a synthetic database of articulated
 // shapes in several poses that the project generates itself. With --dataset DIR --classes CSV it
-// runs on real meshes (e.g. TOSCA's .off.xz), caching descriptors in --cache DIR.
-// It prints the effectiveness table (the layout of the paper's Table 1, both classifications)
-// and the extraction and matching times, and with --out DIR writes results.json, tables.md,
-// tables.csv, the dissimilarity matrices and precision-recall plots (SVG).
+// runs on real meshes (e.g. TOSCA's .off.xz), caching features in --cache DIR (default
+// OUT/cache). It prints the tables as Markdown and with --out DIR writes results.json,
+// tables.md, tables.csv, extraction_stages.csv, the dissimilarity matrices and SVG plots.
+#include "report.h"
+#include "shape_features.h"
+
+#include <isomatch/baselines.h>
 #include <isomatch/descriptor_database.h>
-#include <isomatch/descriptors.h>
+#include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
-#include <isomatch/internal/json_writer.h>
-#include <isomatch/mesh_io.h>
 #include <isomatch/retrieval_evaluation.h>
 #include <isomatch/shape_generators.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iomanip>
+#include <functional>
 #include <iostream>
-#include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -31,6 +29,7 @@
 
 namespace fs = std::filesystem;
 using namespace isomatch;
+using namespace isomatch_benchmark;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -40,20 +39,13 @@ struct Options {
   unsigned jobs = 0;
   int poses = 6;
   double noise = 0.0;
-  std::vector<std::string> methods = {"OurBGM", "OurFV", "Reuter06"};
+  std::set<std::string> families = method_families();
 };
 
 struct Shape {
   std::string name;
   std::string path;  // empty for synthetic shapes
   Mesh mesh;         // synthetic shapes only
-};
-
-/// One row of the tables: a method's dissimilarity matrix and its per-match time.
-struct Method_result {
-  std::string row_name;
-  Eigen::MatrixXd matrix;
-  double match_seconds = 0;
 };
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -66,8 +58,9 @@ double median(std::vector<double> v) {
 
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "isomatch_benchmark: " << problem
-            << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods OurBGM,OurFV,Reuter06] [--jobs N]\n"
-               "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n";
+            << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods LIST] [--jobs N]\n"
+               "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n"
+               "  LIST: comma-separated among OurBGM,OurFV,Reuter06,RuSa08,Osada02,Hamza03 (default all)\n";
   std::exit(2);
 }
 
@@ -79,30 +72,42 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
+    auto number = [&](const std::string& text) {
+      try {
+        std::size_t end = 0;
+        const double x = std::stod(text, &end);
+        if (end != text.size()) throw std::invalid_argument(text);
+        return x;
+      } catch (const std::exception&) {
+        usage(a + " needs a number, got '" + text + "'");
+      }
+    };
     if (a == "--dataset") o.dataset = value();
     else if (a == "--classes") o.classes = value();
     else if (a == "--out") o.out = value();
     else if (a == "--cache") o.cache = value();
-    else if (a == "--jobs") o.jobs = static_cast<unsigned>(std::stoul(value()));
-    else if (a == "--poses") o.poses = std::stoi(value());
-    else if (a == "--noise") o.noise = std::stod(value());
+    else if (a == "--jobs") o.jobs = static_cast<unsigned>(std::max(0.0, number(value())));
+    else if (a == "--poses") o.poses = static_cast<int>(number(value()));
+    else if (a == "--noise") o.noise = number(value());
     else if (a == "--methods") {
-      o.methods.clear();
+      o.families.clear();
       std::stringstream list(value());
-      for (std::string m; std::getline(list, m, ',');) o.methods.push_back(m);
+      for (std::string m; std::getline(list, m, ',');) {
+        if (!method_families().count(m)) usage("unknown method " + m);
+        o.families.insert(m);
+      }
+      if (o.families.empty()) usage("--methods needs at least one method");
     } else if (a == "--help" || a == "-h") usage("help");
     else usage("unknown argument " + a);
   }
   if (o.dataset.empty() != o.classes.empty()) usage("--dataset and --classes go together");
-  for (const auto& m : o.methods)
-    if (m != "OurBGM" && m != "OurFV" && m != "Reuter06") usage("unknown method " + m + " (OurBGM, OurFV, Reuter06)");
+  if (o.poses < 2) usage("--poses must be at least 2");
   if (o.jobs == 0) o.jobs = std::max(1u, std::thread::hardware_concurrency());
   return o;
 }
 
-/// Runs work(i) for i in [0, n) on `jobs` threads with a progress line on stderr.
-template <typename Work>
-void parallel_for(std::size_t n, unsigned jobs, const std::string& what, Work work) {
+/// Runs work(i) for i in [0, n) on `jobs` threads with a progress bar on stderr.
+void parallel_for(std::size_t n, unsigned jobs, const std::string& what, const std::function<void(std::size_t)>& work) {
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print;
   const bool terminal = ::isatty(2);
@@ -127,48 +132,158 @@ void parallel_for(std::size_t n, unsigned jobs, const std::string& what, Work wo
   for (auto& t : threads) t.join();
 }
 
-/// ShapeDNA (Reuter et al. 2006): the first 10 non-zero eigenvalues of the same FEM operator,
-/// times the surface area (eigenvalues scale as 1/area), compared with the Euclidean distance.
-Eigen::VectorXd shape_dna(const Spectrum& spectrum) {
-  Eigen::VectorXd dna(10);
-  for (int i = 0; i < 10; ++i) dna(i) = spectrum.eigenvalues[i + 1] * spectrum.area;
-  return dna;
+using Pair_function = std::function<double(std::size_t, std::size_t)>;
+
+/// The symmetric all-pairs matrix of a dissimilarity, rows in parallel.
+Eigen::MatrixXd all_pairs(std::size_t n, unsigned jobs, const std::string& what, const Pair_function& delta) {
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  parallel_for(n, jobs, what, [&](std::size_t i) {
+    for (std::size_t j = i + 1; j < n; ++j)
+      m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = delta(i, j);
+  });
+  m.triangularView<Eigen::StrictlyLower>() = m.transpose();
+  return m;
+}
+
+/// Median seconds per match on one core: up to 2,000 distinct pairs in batches of 100 (a single
+/// fast comparison is too short for the clock), the median of the batches' means.
+double seconds_per_match(std::size_t n, const Pair_function& delta) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < n && pairs.size() < 2000; ++i)
+    for (std::size_t j = i + 1; j < n && pairs.size() < 2000; ++j) pairs.emplace_back(i, j);
+  std::vector<double> batches;
+  volatile double sink = 0;
+  for (std::size_t start = 0; start < pairs.size(); start += 100) {
+    const std::size_t end = std::min(pairs.size(), start + 100);
+    const Clock::time_point t = Clock::now();
+    for (std::size_t k = start; k < end; ++k) sink = sink + delta(pairs[k].first, pairs[k].second);
+    batches.push_back(seconds_since(t) / static_cast<double>(end - start));
+  }
+  return median(batches);
+}
+
+/// FV's online use: one query scanned against a 10,000-shape database (the shapes' features
+/// repeated), so that the per-comparison time is that of a memory-bound scan, not a cached one.
+double fiedler_scan_seconds(const std::vector<Fiedler_feature>& features) {
+  const std::size_t database_size = 10000, n = features.size();
+  Fiedler_database database(static_cast<std::size_t>(features[0].feature.size()), features[0].block_size);
+  database.reserve(database_size);
+  for (std::size_t k = 0; k < database_size; ++k) database.push_back(features[k % n]);
+  std::vector<double> distances(database_size), times;
+  for (std::size_t i = 0; i < std::min<std::size_t>(n, 20); ++i) {
+    const Clock::time_point t = Clock::now();
+    fiedler_scan(features[i], database, distances.data(), 1);
+    times.push_back(seconds_since(t) / static_cast<double>(database_size));
+  }
+  return median(times);
 }
 
 void write_text(const std::string& path, const std::string& text) {
   internal::write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }
 
-std::string percent(double x) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(1) << 100 * x;
-  return s.str();
+/// The shapes and their two classifications: the synthetic database or a data set on disk.
+void load_shapes(const Options& options, std::vector<Shape>& shapes, std::vector<std::string>& fine,
+                 std::vector<std::string>& coarse) {
+  if (options.dataset.empty()) {
+    Synthetic_database_options synthetic;
+    synthetic.poses_per_class = options.poses;
+    synthetic.noise = options.noise;
+    std::cerr << "generating the synthetic database (" << options.poses << " poses per class)\n";
+    for (Synthetic_shape& s : make_synthetic_database(synthetic)) {
+      fine.push_back(s.class_name);
+      // The coarse classification merges the two bipeds and the two quadrupeds, like TOSCA's
+      // "man" class merges david and michael.
+      coarse.push_back(s.class_name == "human" || s.class_name == "ape"   ? "biped"
+                       : s.class_name == "dog" || s.class_name == "horse" ? "quadruped"
+                                                                          : s.class_name);
+      shapes.push_back({s.name, "", std::move(s.mesh)});
+    }
+    return;
+  }
+  const Classification classification = read_classification_csv(options.classes);
+  for (const std::string& name : classification.shapes) {
+    std::string path;
+    for (const char* ext : {".off.xz", ".off", ".ply", ".obj", ".stl", ".off.gz", ".ply.xz", ".ply.gz"})
+      if (fs::exists(fs::path(options.dataset) / (name + ext))) {
+        path = (fs::path(options.dataset) / (name + ext)).string();
+        break;
+      }
+    if (path.empty()) throw Input_error(options.dataset + ": no mesh file for shape " + name);
+    shapes.push_back({name, path, Mesh()});
+  }
+  fine = class_labels(classification, classification.shapes, "fine");
+  coarse = class_labels(classification, classification.shapes, "coarse");
 }
 
-/// Precision-recall curves of every method for one classification as an SVG plot.
-std::string precision_recall_svg(const std::string& title, const std::vector<std::pair<std::string, Retrieval_measures>>& rows) {
-  const int w = 520, h = 420, left = 60, top = 40, size = 320;
-  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2"};
-  std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n"
-    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << left << "' y='24' font-size='14'>" << title << "</text>\n"
-    << "<rect x='" << left << "' y='" << top << "' width='" << size << "' height='" << size << "' fill='none' stroke='black'/>\n";
-  for (int t = 0; t <= 10; t += 2) {
-    const double f = t / 10.0;
-    s << "<text x='" << left + f * size - 8 << "' y='" << top + size + 16 << "'>" << f << "</text>"
-      << "<text x='" << left - 30 << "' y='" << top + (1 - f) * size + 4 << "'>" << f << "</text>\n";
+/// Every row of the tables this run computes, as (name, all-pairs matrix, seconds per match).
+struct Method_matrix {
+  std::string name;
+  Eigen::MatrixXd matrix;
+  double match_seconds = 0;
+};
+
+std::vector<Method_matrix> compute_matrices(const Options& options, const std::vector<Shape_features>& f) {
+  const std::size_t n = f.size();
+  std::vector<Method_matrix> out;
+  auto add = [&](const std::string& name, const Pair_function& delta) {
+    out.push_back({name, all_pairs(n, options.jobs, name, delta), seconds_per_match(n, delta)});
+  };
+  std::vector<Shape_descriptor> descriptors;
+  for (const Shape_features& s : f) descriptors.push_back(s.descriptor);
+  const std::size_t r = descriptors[0].number_of_references();
+
+  if (options.families.count("OurBGM")) {
+    // Fig. 12: the first r' reference points of a descriptor are those of a descriptor made with
+    // r' (they are the first r' samples of the same Q, and each PSSD depends on all of Q).
+    for (std::size_t rr : {std::size_t(20), std::size_t(50)})
+      if (rr < r)
+        add("OurBGM " + std::to_string(rr), [&, rr](std::size_t i, std::size_t j) {
+          const auto k = static_cast<Eigen::Index>(rr);
+          return bipartite_matching_dissimilarity(descriptors[i].pssd.topRows(std::min(k, descriptors[i].pssd.rows())),
+                                                  descriptors[j].pssd.topRows(std::min(k, descriptors[j].pssd.rows())))
+              .dissimilarity;
+        });
+    const std::string name = "OurBGM " + std::to_string(r);
+    std::cerr << name << ": " << n * (n - 1) / 2 << " matches\n";
+    out.push_back({name, dissimilarity_matrix(descriptors, Matching_method::bipartite, options.jobs),
+                   seconds_per_match(n, [&](std::size_t i, std::size_t j) {
+                     return bipartite_matching_dissimilarity(descriptors[i].pssd, descriptors[j].pssd).dissimilarity;
+                   })});
   }
-  s << "<text x='" << left + size / 2 - 20 << "' y='" << top + size + 34 << "'>recall</text>"
-    << "<text x='14' y='" << top + size / 2 << "' transform='rotate(-90 14 " << top + size / 2 << ")'>precision</text>\n";
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    s << "<polyline fill='none' stroke-width='2' stroke='" << colours[r % 7] << "' points='";
-    for (const auto& [recall, precision] : rows[r].second.precision_recall)
-      s << left + recall * size << "," << top + (1 - precision) * size << " ";
-    s << "'/>\n<text x='" << left + size + 12 << "' y='" << top + 14 + 18 * r << "' fill='" << colours[r % 7] << "'>"
-      << rows[r].first << "</text>\n";
+  if (options.families.count("OurFV")) {
+    for (std::size_t rr : {std::size_t(20), std::size_t(50)})
+      if (rr < r) {
+        std::vector<Fiedler_feature> features;
+        for (const Shape_descriptor& d : descriptors) {
+          const Eigen::Index k = std::min(static_cast<Eigen::Index>(rr), d.pssd.rows());
+          features.push_back(fiedler_feature(d.pssd.topRows(k), d.reference_geodesics.topLeftCorner(k, k)));
+        }
+        const std::string name = "OurFV " + std::to_string(rr);
+        out.push_back({name, all_pairs(n, options.jobs, name, [&](std::size_t i, std::size_t j) {
+                         return fiedler_dissimilarity(features[i], features[j]);
+                       }),
+                       fiedler_scan_seconds(features)});
+      }
+    std::vector<Fiedler_feature> features;
+    for (const Shape_descriptor& d : descriptors) features.push_back(d.fiedler);
+    out.push_back({"OurFV " + std::to_string(r), dissimilarity_matrix(descriptors, Matching_method::fiedler, options.jobs),
+                   fiedler_scan_seconds(features)});
   }
-  s << "</svg>\n";
-  return s.str();
+  if (options.families.count("Reuter06"))
+    add("Reuter06", [&](std::size_t i, std::size_t j) { return shape_dna_distance(f[i].shape_dna, f[j].shape_dna); });
+  for (const auto& [name, unused] : f[0].histogram_sets)
+    add(name, [&, name = name](std::size_t i, std::size_t j) {
+      return rusa08_dissimilarity(f[i].histogram_sets.at(name), f[j].histogram_sets.at(name));
+    });
+  for (const auto& [name, unused] : f[0].distributions) {
+    const bool hamza = name.rfind("Hamza03", 0) == 0;
+    add(name, [&, name = name, hamza](std::size_t i, std::size_t j) {
+      const Eigen::VectorXd &a = f[i].distributions.at(name), &b = f[j].distributions.at(name);
+      return hamza ? jensen_shannon_divergence(a, b) : shape_distribution_l1(a, b);
+    });
+  }
+  return out;
 }
 
 }  // namespace
@@ -177,85 +292,24 @@ int main(int argc, char** argv) {
   const Options options = parse(argc, argv);
   const Clock::time_point start = Clock::now();
   try {
-    // 1. The shapes and their two classifications.
     std::vector<Shape> shapes;
     std::vector<std::string> fine, coarse;
-    std::string dataset_name;
-    if (options.dataset.empty()) {
-      dataset_name = "synthetic";
-      Synthetic_database_options synthetic;
-      synthetic.poses_per_class = options.poses;
-      synthetic.noise = options.noise;
-      std::cerr << "generating the synthetic database (" << options.poses << " poses per class)\n";
-      for (Synthetic_shape& s : make_synthetic_database(synthetic)) {
-        fine.push_back(s.class_name);
-        // The coarse classification merges the two bipeds and the two quadrupeds, like TOSCA's
-        // "man" class merges david and michael.
-        coarse.push_back(s.class_name == "human" || s.class_name == "ape"   ? "biped"
-                         : s.class_name == "dog" || s.class_name == "horse" ? "quadruped"
-                                                                            : s.class_name);
-        shapes.push_back({s.name, "", std::move(s.mesh)});
-      }
-    } else {
-      dataset_name = options.dataset;
-      const Classification classification = read_classification_csv(options.classes);
-      for (std::size_t i = 0; i < classification.shapes.size(); ++i) {
-        std::string path;
-        for (const char* ext : {".off.xz", ".off", ".ply", ".obj", ".stl", ".off.gz", ".ply.xz", ".ply.gz"})
-          if (fs::exists(fs::path(options.dataset) / (classification.shapes[i] + ext))) {
-            path = (fs::path(options.dataset) / (classification.shapes[i] + ext)).string();
-            break;
-          }
-        if (path.empty()) throw Input_error(options.dataset + ": no mesh file for shape " + classification.shapes[i]);
-        shapes.push_back({classification.shapes[i], path, Mesh()});
-      }
-      fine = class_labels(classification, classification.shapes, "fine");
-      coarse = class_labels(classification, classification.shapes, "coarse");
-    }
+    load_shapes(options, shapes, fine, coarse);
     const std::size_t n = shapes.size();
+    if (n < 2) throw Input_error("the data set has fewer than 2 shapes");
 
-    // 2. Descriptors (cached for real data) and ShapeDNA.
-    std::vector<Shape_descriptor> descriptors(n);
-    std::vector<Eigen::VectorXd> dna(n);
-    std::vector<double> extraction(n, 0.0);
-    std::vector<Stage_timings> stages(n);
-    const Descriptor_parameters parameters;
+    // 1. Features of every shape, in parallel, from the cache when it has them.
     const std::string cache = !options.cache.empty() ? options.cache
                               : !options.dataset.empty() && !options.out.empty() ? (fs::path(options.out) / "cache").string()
                                                                                   : "";
     if (!cache.empty()) fs::create_directories(cache);
+    std::vector<Shape_features> features(n);
     std::vector<std::string> failures(n);
-    parallel_for(n, options.jobs, "descriptors", [&](std::size_t i) {
+    parallel_for(n, options.jobs, "features", [&](std::size_t i) {
       try {
-        const std::string cached = cache.empty() ? "" : (fs::path(cache) / (shapes[i].name + ".isod")).string();
-        const std::string cached_dna = cached.empty() ? "" : cached + ".shapedna";
-        if (!cached.empty() && fs::exists(cached) && fs::exists(cached_dna)) {
-          Shape_descriptor d = read_descriptor(cached);
-          if (d.parameters == parameters) {
-            descriptors[i] = std::move(d);
-            std::ifstream in(cached_dna);
-            dna[i].resize(10);
-            for (int k = 0; k < 10; ++k) in >> dna[i](k);
-            if (in) return;
-          }
-        }
-        const Clock::time_point t = Clock::now();
-        const Mesh mesh = shapes[i].path.empty() ? shapes[i].mesh : read_mesh(shapes[i].path);
-        const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
-        descriptors[i] = internal::describe_shape(arrays, parameters);
-        descriptors[i].name = shapes[i].name;
-        extraction[i] = seconds_since(t);
-        stages[i] = descriptors[i].timings;
-        Spectrum_options eleven;
-        eleven.number_of_eigenfunctions = 11;
-        dna[i] = shape_dna(internal::laplace_beltrami_spectrum(arrays, eleven));
-        if (!cached.empty()) {
-          write_descriptor(cached, descriptors[i]);
-          internal::write_file_atomically(cached_dna, [&](std::ostream& out) {
-            out << std::setprecision(17);
-            for (int k = 0; k < 10; ++k) out << dna[i](k) << "\n";
-          });
-        }
+        const std::string stem = cache.empty() ? "" : (fs::path(cache) / shapes[i].name).string();
+        features[i] = shape_features(shapes[i].name, shapes[i].path, shapes[i].path.empty() ? &shapes[i].mesh : nullptr,
+                                     options.families, stem);
       } catch (const std::exception& e) {
         failures[i] = e.what();
       }
@@ -263,147 +317,68 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < n; ++i)
       if (!failures[i].empty()) throw Input_error(shapes[i].name + ": " + failures[i]);
 
-    // 3. Dissimilarity matrices and per-match times.
-    std::vector<Method_result> results;
-    for (const std::string& method : options.methods) {
-      Method_result result;
-      if (method == "OurBGM" || method == "OurFV") {
-        const Matching_method m = method == "OurBGM" ? Matching_method::bipartite : Matching_method::fiedler;
-        result.row_name = method + " " + std::to_string(parameters.reference_points);
-        std::cerr << result.row_name << ": " << n * (n - 1) / 2 << " matches\n";
-        result.matrix = dissimilarity_matrix(descriptors, m, options.jobs);
-        // Per-match time on one core: BGM timed pair by pair on up to 2,000 pairs; FV as the time of
-        // one query's scan over the database divided by its size (a single comparison is too
-        // short to time alone).
-        std::vector<double> times;
-        if (m == Matching_method::bipartite) {
-          for (std::size_t i = 0; i < n && times.size() < 2000; ++i)
-            for (std::size_t j = i + 1; j < n && times.size() < 2000; ++j) {
-              const Clock::time_point t = Clock::now();
-              volatile double d = bipartite_matching_dissimilarity(descriptors[i], descriptors[j]).dissimilarity;
-              (void)d;
-              times.push_back(seconds_since(t));
-            }
-        } else {
-          // A scan of a 10,000-shape database (the shapes' features repeated), as in online
-          // retrieval: the per-comparison time of a memory-bound scan, not of a cached one.
-          const std::size_t database_size = 10000;
-          Fiedler_database database(static_cast<std::size_t>(descriptors[0].fiedler.feature.size()),
-                                    descriptors[0].fiedler.block_size);
-          database.reserve(database_size);
-          for (std::size_t k = 0; k < database_size; ++k) database.push_back(descriptors[k % n].fiedler);
-          std::vector<double> distances(database_size);
-          for (std::size_t i = 0; i < std::min<std::size_t>(n, 20); ++i) {
-            const Clock::time_point t = Clock::now();
-            fiedler_scan(descriptors[i].fiedler, database, distances.data(), 1);
-            times.push_back(seconds_since(t) / static_cast<double>(database_size));
-          }
-        }
-        result.match_seconds = median(times);
-      } else {
-        result.row_name = "Reuter06";
-        result.matrix.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-        std::vector<double> times;
-        for (std::size_t i = 0; i < n; ++i)
-          for (std::size_t j = 0; j < n; ++j) {
-            const Clock::time_point t = Clock::now();
-            result.matrix(i, j) = (dna[i] - dna[j]).norm();
-            times.push_back(seconds_since(t));
-          }
-        result.match_seconds = median(times);
+    // 2. Dissimilarity matrices, evaluation in both classifications.
+    Report report;
+    report.dataset = options.dataset.empty() ? "synthetic" : options.dataset;
+    report.shapes = n;
+    report.jobs = options.jobs;
+    const std::vector<Method_matrix> matrices = compute_matrices(options, features);
+    for (const Method_matrix& m : matrices)
+      report.rows.push_back({m.name, evaluate_retrieval(m.matrix, fine), evaluate_retrieval(m.matrix, coarse), m.match_seconds});
+
+    // 3. Extraction timings of the meshes extracted in this run.
+    std::vector<std::pair<std::string, std::vector<double>>> stages = {
+        {"total (ours, reading included)", {}}, {"spectrum", {}}, {"eSIG", {}}, {"anchors", {}},
+        {"sampling", {}}, {"descriptors", {}}, {"baselines (ShapeDNA, 3 samplings of 1024)", {}}};
+    std::ostringstream per_mesh;
+    per_mesh << "shape,total,spectrum,esig,anchors,sampling,descriptors,baselines\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      const Shape_features& s = features[i];
+      if (s.extraction_seconds <= 0) continue;
+      const Stage_timings& t = s.descriptor.timings;
+      const double values[] = {s.extraction_seconds, t.spectrum, t.esig, t.critical_points, t.sampling, t.descriptors,
+                               s.baseline_seconds};
+      per_mesh << shapes[i].name;
+      for (std::size_t k = 0; k < stages.size(); ++k) {
+        stages[k].second.push_back(values[k]);
+        per_mesh << "," << values[k];
       }
-      results.push_back(std::move(result));
+      per_mesh << "\n";
+      ++report.extracted;
     }
+    for (const auto& [stage, values] : stages)
+      if (!values.empty()) report.stages.push_back({stage, median(values), *std::max_element(values.begin(), values.end())});
+    report.total_seconds = seconds_since(start);
 
-    // 4. Evaluation in both classifications.
-    std::map<std::string, std::vector<std::pair<std::string, Retrieval_measures>>> evaluation;
-    for (const auto& [classification, labels] :
-         std::vector<std::pair<std::string, const std::vector<std::string>*>>{{"fine", &fine}, {"coarse", &coarse}})
-      for (const Method_result& r : results) evaluation[classification].emplace_back(r.row_name, evaluate_retrieval(r.matrix, *labels));
+    const std::string markdown = markdown_report(report);
+    std::cout << markdown;
 
-    std::vector<double> extraction_done;
-    for (std::size_t i = 0; i < n; ++i)
-      if (extraction[i] > 0) extraction_done.push_back(extraction[i]);
-
-    // 5. Tables: the paper's Table 1 layout, then the field's other measures.
-    std::ostringstream md, csv;
-    md << "## Retrieval effectiveness on " << dataset_name << " (" << n << " shapes)\n\n"
-       << "| Matching method | coarse P50 | P100 | BEP (ST) | RP (FT) | NN | fine P50 | P100 | BEP (ST) | RP (FT) | NN |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    csv << "classification,method,NN,FT,ST,E,DCG,mAP,P50,P100\n";
-    for (std::size_t r = 0; r < results.size(); ++r) {
-      md << "| " << results[r].row_name;
-      for (const char* c : {"coarse", "fine"}) {
-        const Retrieval_measures& m = evaluation[c][r].second;
-        md << " | " << percent(m.p50) << " | " << percent(m.p100) << " | " << percent(m.second_tier) << " | "
-           << percent(m.first_tier) << " | " << percent(m.nn);
-      }
-      md << " |\n";
-    }
-    md << "\n| Matching method | classification | E | DCG | mAP |\n|---|---|---|---|---|\n";
-    for (const char* c : {"coarse", "fine"})
-      for (const auto& [row, m] : evaluation[c]) {
-        md << "| " << row << " | " << c << " | " << percent(m.e_measure) << " | " << percent(m.dcg) << " | "
-           << percent(m.mean_average_precision) << " |\n";
-        csv << c << "," << row << "," << m.nn << "," << m.first_tier << "," << m.second_tier << "," << m.e_measure << ","
-            << m.dcg << "," << m.mean_average_precision << "," << m.p50 << "," << m.p100 << "\n";
-      }
-    md << "\nValues in percent. P50/P100: average precision over 50%/100% recall; BEP = second tier, RP = first "
-          "tier, as named in the paper's Table 1.\n\n## Timings\n\n";
-    auto stage_median = [&](double Stage_timings::*field) {
-      std::vector<double> v;
-      for (std::size_t i = 0; i < n; ++i)
-        if (extraction[i] > 0) v.push_back(stages[i].*field);
-      return median(v);
-    };
-    md << std::setprecision(3) << "- descriptor extraction per mesh (one core, reading included): median "
-       << median(extraction_done) << " s, max "
-       << (extraction_done.empty() ? 0.0 : *std::max_element(extraction_done.begin(), extraction_done.end())) << " s over "
-       << extraction_done.size() << " meshes (" << n - extraction_done.size() << " from the cache)\n"
-       << "- median per stage: spectrum " << stage_median(&Stage_timings::spectrum) << " s, eSIG "
-       << stage_median(&Stage_timings::esig) << " s, anchors " << stage_median(&Stage_timings::critical_points)
-       << " s, sampling " << stage_median(&Stage_timings::sampling) << " s, descriptors "
-       << stage_median(&Stage_timings::descriptors) << " s\n";
-    for (const Method_result& r : results)
-      md << "- " << r.row_name << ": " << std::setprecision(3) << r.match_seconds * 1e6 << " µs per match (median, one core)\n";
-    md << "- total benchmark time " << seconds_since(start) << " s with " << options.jobs << " jobs\n";
-    std::cout << md.str();
-
-    // 6. Files.
+    // 4. Files.
     if (!options.out.empty()) {
-      fs::create_directories(options.out);
-      write_text((fs::path(options.out) / "tables.md").string(), md.str());
-      write_text((fs::path(options.out) / "tables.csv").string(), csv.str());
-      for (const char* c : {"fine", "coarse"})
-        write_text((fs::path(options.out) / (std::string("precision_recall_") + c + ".svg")).string(),
-                   precision_recall_svg(std::string("Precision-recall, ") + c + " classification, " + dataset_name, evaluation[c]));
+      const fs::path out(options.out);
+      fs::create_directories(out);
+      write_text((out / "tables.md").string(), markdown);
+      write_text((out / "tables.csv").string(), csv_report(report));
+      write_text((out / "extraction_stages.csv").string(), per_mesh.str());
+      std::vector<std::string> table_rows, curve_rows;
+      for (const Row& row : report.rows) {
+        const bool reduced = row.name == "OurBGM 20" || row.name == "OurBGM 50" || row.name == "OurFV 20" ||
+                             row.name == "OurFV 50";
+        (reduced ? curve_rows : table_rows).push_back(row.name);
+      }
+      write_text((out / "precision_recall_coarse.svg").string(), precision_recall_svg(report, table_rows, true));
+      write_text((out / "precision_recall_fine.svg").string(), precision_recall_svg(report, table_rows, false));
+      if (!curve_rows.empty()) write_text((out / "reference_points.svg").string(), reference_points_svg(report));
       std::vector<std::string> names;
       for (const Shape& s : shapes) names.push_back(s.name);
-      for (const Method_result& r : results) {
-        std::string file = r.row_name;
+      for (const Method_matrix& m : matrices) {
+        std::string file = m.name;
         std::replace(file.begin(), file.end(), ' ', '_');
-        write_dissimilarity_csv((fs::path(options.out) / ("matrix_" + file + ".csv")).string(), {names, r.matrix});
+        write_dissimilarity_csv((out / ("matrix_" + file + ".csv")).string(), {names, m.matrix});
       }
-      std::ostringstream json_text;
-      internal::Json_writer json(json_text, 2);
-      json.begin_object().key("dataset").value(dataset_name).key("classification").begin_object();
-      for (const char* c : {"fine", "coarse"}) {
-        json.key(c).begin_object();
-        for (const auto& [row, m] : evaluation[c]) {
-          json.key(row);
-          write_retrieval_json(json, m);
-        }
-        json.end_object();
-      }
-      json.end_object().key("timings").begin_object().key("extraction_seconds").begin_object()
-          .key("median").value(median(extraction_done))
-          .key("max").value(extraction_done.empty() ? 0.0 : *std::max_element(extraction_done.begin(), extraction_done.end()))
-          .end_object().key("match_seconds").begin_object();
-      for (const Method_result& r : results) json.key(r.row_name).value(r.match_seconds);
-      json.end_object().end_object().end_object();
-      json.finish();
-      write_text((fs::path(options.out) / "results.json").string(), json_text.str());
-      std::cerr << "wrote " << options.out << "/results.json, tables.md, tables.csv, matrices and plots\n";
+      write_text((out / "results.json").string(), json_report(report));
+      std::cerr << "wrote " << options.out << "/results.json, tables.md, tables.csv, extraction_stages.csv, "
+                << "matrices and plots\n";
     }
   } catch (const Input_error& e) {
     std::cerr << "isomatch_benchmark: " << e.what() << "\n";

@@ -90,6 +90,18 @@ Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const S
 
 namespace internal {
 
+Sampling_options sampling_options(const Descriptor_parameters& p) {
+  Sampling_options sampling;
+  sampling.strategy = p.sampling;
+  sampling.number_of_eigenfunctions = p.number_of_eigenfunctions;
+  sampling.anchor_threshold_samples = p.anchor_threshold_samples;
+  sampling.histogram_bins = p.histogram_bins;
+  sampling.chi2_threshold = p.chi2_threshold;
+  sampling.maximum_number_of_samples = p.maximum_number_of_samples;
+  sampling.seed = p.seed;
+  return sampling;
+}
+
 Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_parameters& p, Shape_analysis* analysis) {
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
@@ -120,14 +132,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   a.graph = build_esig(mesh, esig_options);
   const Clock::time_point t2 = Clock::now();
 
-  Sampling_options sampling;
-  sampling.strategy = p.sampling;
-  sampling.number_of_eigenfunctions = p.number_of_eigenfunctions;
-  sampling.anchor_threshold_samples = p.anchor_threshold_samples;
-  sampling.histogram_bins = p.histogram_bins;
-  sampling.chi2_threshold = p.chi2_threshold;
-  sampling.maximum_number_of_samples = p.maximum_number_of_samples;
-  sampling.seed = p.seed;
+  const Sampling_options sampling = sampling_options(p);
   Critical_point_options critical;
   critical.simplification = p.simplification;
   critical.epsilon_ratio = p.epsilon_ratio;

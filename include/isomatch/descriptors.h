@@ -77,6 +77,9 @@ struct Shape_analysis {
 };
 
 namespace internal {
+/// The sampling settings among the descriptor parameters.
+Sampling_options sampling_options(const Descriptor_parameters& parameters);
+
 /// The compiled pipeline. `analysis`, if not null, receives the intermediate results.
 Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_parameters& parameters,
                                 Shape_analysis* analysis = nullptr);
