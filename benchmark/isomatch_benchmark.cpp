@@ -13,6 +13,8 @@
 #include <isomatch/descriptor_database.h>
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
+#include <isomatch/internal/triangle_arrays.h>
+#include <isomatch/mesh_io.h>
 #include <isomatch/retrieval_evaluation.h>
 #include <isomatch/shape_generators.h>
 
@@ -20,6 +22,8 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <iostream>
 #include <mutex>
@@ -40,6 +44,7 @@ struct Options {
   int poses = 6;
   double noise = 0.0;
   std::set<std::string> families = method_families();
+  bool check_determinism = false;
 };
 
 struct Shape {
@@ -60,6 +65,7 @@ double median(std::vector<double> v) {
   std::cerr << "isomatch_benchmark: " << problem
             << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods LIST] [--jobs N]\n"
                "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n"
+               "       isomatch_benchmark --check-determinism [--dataset DIR --classes CSV] [--jobs N]\n"
                "  LIST: comma-separated among OurBGM,OurFV,Reuter06,RuSa08,Osada02,Hamza03 (default all)\n";
   std::exit(2);
 }
@@ -97,7 +103,8 @@ Options parse(int argc, char** argv) {
         o.families.insert(m);
       }
       if (o.families.empty()) usage("--methods needs at least one method");
-    } else if (a == "--help" || a == "-h") usage("help");
+    } else if (a == "--check-determinism") o.check_determinism = true;
+    else if (a == "--help" || a == "-h") usage("help");
     else usage("unknown argument " + a);
   }
   if (o.dataset.empty() != o.classes.empty()) usage("--dataset and --classes go together");
@@ -286,6 +293,43 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
   return out;
 }
 
+/// Indexes every shape twice into fresh databases with `jobs` threads (shapes taken in a
+/// different order the second time) and compares the two folders byte for byte: descriptors
+/// must not depend on thread scheduling. Returns the number of files that differ.
+std::size_t check_determinism(const std::vector<Shape>& shapes, unsigned jobs) {
+  const fs::path root = fs::temp_directory_path() / ("isomatch_determinism_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const Descriptor_parameters parameters;
+  for (int run = 0; run < 2; ++run) {
+    const Descriptor_database database = Descriptor_database::create((root / std::to_string(run)).string(), parameters);
+    parallel_for(shapes.size(), jobs, "index run " + std::to_string(run + 1), [&](std::size_t k) {
+      const Shape& shape = shapes[run == 0 ? k : shapes.size() - 1 - k];
+      const Mesh read = shape.path.empty() ? Mesh() : read_mesh(shape.path);
+      Shape_descriptor d = internal::describe_shape(
+          internal::to_triangle_arrays(shape.path.empty() ? shape.mesh : read, parameters::default_values()), parameters);
+      d.name = shape.name;
+      database.add(d);
+    });
+  }
+  std::size_t differing = 0, compared = 0;
+  for (const auto& entry : fs::directory_iterator(root / "0")) {
+    const fs::path other = root / "1" / entry.path().filename();
+    auto bytes = [](const fs::path& p) {
+      std::ifstream in(p, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    ++compared;
+    if (!fs::exists(other) || bytes(entry.path()) != bytes(other)) {
+      std::cerr << "differs: " << entry.path().filename().string() << "\n";
+      ++differing;
+    }
+  }
+  std::cout << "determinism: indexed " << shapes.size() << " shapes twice with " << jobs << " jobs; " << compared
+            << " files compared, " << differing << " differ\n";
+  fs::remove_all(root);
+  return differing;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -297,6 +341,7 @@ int main(int argc, char** argv) {
     load_shapes(options, shapes, fine, coarse);
     const std::size_t n = shapes.size();
     if (n < 2) throw Input_error("the data set has fewer than 2 shapes");
+    if (options.check_determinism) return check_determinism(shapes, options.jobs) == 0 ? 0 : 4;
 
     // 1. Features of every shape, in parallel, from the cache when it has them.
     const std::string cache = !options.cache.empty() ? options.cache
