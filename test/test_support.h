@@ -1,5 +1,5 @@
-// Helpers shared by the test suites: temporary folders, whole-file reads and writes, and OFF
-// output of generated meshes.
+// Helpers shared by the test suites: temporary folders, whole-file reads and writes, OFF output
+// of generated meshes, and running a built executable.
 #ifndef ISOMATCH_TEST_SUPPORT_H
 #define ISOMATCH_TEST_SUPPORT_H
 
@@ -10,7 +10,9 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <cstdlib>
 #include <string>
+#include <sys/wait.h>
 #include <system_error>
 #include <unistd.h>
 #include <vector>
@@ -74,6 +76,28 @@ inline void write_off(const Mesh& mesh, const std::string& path) {
     out << "\n";
   }
   if (!out) throw std::runtime_error("test: cannot write " + path);
+}
+
+/// A path quoted for the shell (the test folders hold no single quotes).
+inline std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+/// What a command printed and its exit code (-1 if it did not exit normally).
+struct Command_result {
+  int code = -1;
+  std::string out, err;
+};
+
+/// Runs `executable arguments` through the shell, capturing stdout and stderr in `scratch`.
+inline Command_result run_command(const std::string& executable, const std::string& arguments,
+                                  const std::string& scratch) {
+  const std::string out = scratch + "/stdout.txt", err = scratch + "/stderr.txt";
+  const std::string command = quoted(executable) + " " + arguments + " >" + quoted(out) + " 2>" + quoted(err);
+  const int status = std::system(command.c_str());
+  Command_result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_bytes(out);
+  r.err = read_bytes(err);
+  return r;
 }
 
 }  // namespace test_support

@@ -33,8 +33,6 @@ const std::string number = R"(-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)";
 /// Small descriptor settings so that every mesh is indexed in a fraction of a second.
 const std::string small_options = " --refs 12 --bins 10 --esig-points 600 --max-samples 40";
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
 Mesh scaled(Mesh mesh, double sx, double sy, double sz) {
   for (auto v : mesh.vertices()) {
     const Point_3 p = mesh.point(v);
@@ -43,10 +41,7 @@ Mesh scaled(Mesh mesh, double sx, double sy, double sz) {
   return mesh;
 }
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = Command_result;
 
 /// The folder of the whole suite: the meshes, and one subfolder per test for its outputs.
 class Workspace {
@@ -81,13 +76,7 @@ class Workspace {
 
   /// Runs `isomatch ARGUMENTS` through the shell, capturing stdout, stderr and the exit code.
   Result run(const std::string& arguments) const {
-    const std::string out = (m_root / "stdout.txt").string(), err = (m_root / "stderr.txt").string();
-    const std::string command = quoted(ISOMATCH_TOOL) + " " + arguments + " >" + quoted(out) + " 2>" + quoted(err);
-    const int status = std::system(command.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_bytes(out);
-    r.err = read_bytes(err);
+    const Result r = run_command(ISOMATCH_TOOL, arguments, m_root.string());
     BOOST_TEST_MESSAGE("isomatch " << arguments << " -> " << r.code << "\n" << r.out << r.err);
     return r;
   }
