@@ -124,9 +124,9 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
   const int k = options.number_of_eigenfunctions;
   if (k < 1) throw Parameter_error("number_of_eigenfunctions must be at least 1 (got " + std::to_string(k) + ")");
   if (k > n)
-    throw Parameter_error("mesh: " + std::to_string(k) + " eigenfunctions asked for, but the mesh has only " +
+    throw Parameter_error(std::to_string(k) + " eigenfunctions asked for, but the mesh has only " +
                           std::to_string(n) + " vertices");
-  if (mesh.number_of_faces() == 0) throw Invalid_mesh_error("mesh: no faces");
+  if (mesh.number_of_faces() == 0) throw Invalid_mesh_error("the mesh has no faces");
 
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");

@@ -3,6 +3,8 @@
 #ifndef ISOMATCH_TOOL_COMMAND_LINE_H
 #define ISOMATCH_TOOL_COMMAND_LINE_H
 
+#include <isomatch/exceptions.h>
+
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -48,6 +50,28 @@ class Arguments {
   std::map<std::string, std::vector<std::string>> m_values;
   std::vector<std::string> m_positional;
 };
+
+/// Runs `work()` and rethrows a library error that escapes it with "`path`: " in front of its
+/// message, as the same type (so the exit code is kept): the library works on meshes, not files,
+/// and this is how its errors come to name the file they are about.
+template <typename Work>
+auto about_file(const std::string& path, Work&& work) -> decltype(work()) {
+  auto named = [&](const Error& e) {
+    const std::string message = e.what();
+    return message.compare(0, path.size(), path) == 0 ? message : path + ": " + message;
+  };
+  try {
+    return work();
+  } catch (const Invalid_mesh_error& e) {
+    throw Invalid_mesh_error(named(e));
+  } catch (const Input_error& e) {
+    throw Input_error(named(e));
+  } catch (const Solver_error& e) {
+    throw Solver_error(named(e));
+  } catch (const Parameter_error& e) {
+    throw Parameter_error(named(e));
+  }
+}
 
 /// Parses an integer list such as "2-5" or "2,3,7" (as used by --eigenfunctions).
 std::vector<int> parse_index_list(const std::string& text, const std::string& option);

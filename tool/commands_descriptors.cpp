@@ -86,9 +86,12 @@ int run_geodesic(int argc, char** argv) {
   const std::uint32_t from = vertex_argument(args.value("from"), mesh.number_of_vertices(), "--from");
   std::vector<std::uint32_t> to;
   for (const std::string& t : args.values("to")) to.push_back(vertex_argument(t, mesh.number_of_vertices(), "--to"));
-  const Esig_graph graph = build_esig(
-      mesh, parameters::esig_surface_points(static_cast<std::size_t>(args.integer("esig-points", static_cast<long>(Esig_options{}.surface_points), 16, 100000000)))
-                .random_seed(static_cast<std::uint64_t>(args.integer("seed", 20091, 0, LONG_MAX))));
+  const std::size_t points = static_cast<std::size_t>(
+      args.integer("esig-points", static_cast<long>(Esig_options{}.surface_points), 16, 100000000));
+  const std::uint64_t seed = static_cast<std::uint64_t>(args.integer("seed", 20091, 0, LONG_MAX));
+  const Esig_graph graph = about_file(args.positional()[0], [&] {
+    return build_esig(mesh, parameters::esig_surface_points(points).random_seed(seed));
+  });
   const std::vector<double> all = vertex_geodesic_distances(graph, from);
   std::vector<double> selected;
   if (to.empty()) selected = all;
@@ -121,7 +124,9 @@ int run_describe(int argc, char** argv) {
   const Clock::time_point start = Clock::now();
   const std::string path = args.positional()[0];
   const Mesh mesh = read_mesh(path, nullptr, parameters::keep_all_components(args.flag("all-components")));
-  Shape_descriptor descriptor = internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), p);
+  Shape_descriptor descriptor = about_file(path, [&] {
+    return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), p);
+  });
   descriptor.name = mesh_name_from_path(path);
   write_descriptor(args.value("o"), descriptor);
   const double total = std::chrono::duration<double>(Clock::now() - start).count();
@@ -164,7 +169,8 @@ int run_export(int argc, char** argv) {
   Mesh mesh = read_mesh(args.positional()[0], nullptr, parameters::keep_all_components(args.flag("all-components")));
   const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
   Shape_analysis analysis;
-  const Shape_descriptor descriptor = internal::describe_shape(arrays, p, &analysis);
+  const Shape_descriptor descriptor =
+      about_file(args.positional()[0], [&] { return internal::describe_shape(arrays, p, &analysis); });
 
   // Every stage in the mesh's property maps, then written from them.
   store_eigenfunctions(mesh, analysis.spectrum);

@@ -107,8 +107,9 @@ int run_spectrum(int argc, char** argv) {
   const int k = static_cast<int>(args.integer("k", 11, 1, 100000));
   Mesh_report report;
   const Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);
-  const Spectrum spectrum =
-      laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(k).lumped_mass(args.flag("lumped")));
+  const Spectrum spectrum = about_file(args.positional()[0], [&] {
+    return laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(k).lumped_mass(args.flag("lumped")));
+  });
   const double seconds = seconds_since(start);
   if (args.flag("json")) {
     internal::Json_writer json(std::cout);
@@ -165,7 +166,9 @@ int run_critical(int argc, char** argv) {
   } else {
     const std::vector<int> indices = parse_index_list(args.value("eigenfunctions", "2-5"), "--eigenfunctions");
     const int k = *std::max_element(indices.begin(), indices.end());
-    const Spectrum spectrum = laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(k));
+    const Spectrum spectrum = about_file(args.positional()[0], [&] {
+      return laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(k));
+    });
     for (int index : indices) {
       const Eigen::VectorXd f = spectrum.eigenfunctions.col(index - 1);
       Critical_points critical = classify_critical_points(arrays, links, f.data(), options);

@@ -132,8 +132,9 @@ std::vector<std::string> collect_mesh_paths(const std::vector<std::string>& inpu
 Shape_descriptor descriptor_argument(const std::string& path, const Descriptor_parameters& parameters) {
   if (is_descriptor_file(path)) return read_descriptor(path);
   const Mesh mesh = read_mesh(path);
-  Shape_descriptor descriptor =
-      internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+  Shape_descriptor descriptor = about_file(path, [&] {
+    return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+  });
   descriptor.name = mesh_name_from_path(path);
   return descriptor;
 }
@@ -224,8 +225,9 @@ int run_index(int argc, char** argv) {
       const Clock::time_point mesh_start = Clock::now();
       try {
         const Mesh mesh = read_mesh(paths[k]);
-        Shape_descriptor descriptor =
-            internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+        Shape_descriptor descriptor = about_file(paths[k], [&] {
+          return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+        });
         descriptor.name = names[k];
         database.add(descriptor);
       } catch (const std::bad_alloc&) {
