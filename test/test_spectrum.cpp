@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace isomatch;
@@ -162,4 +163,54 @@ BOOST_AUTO_TEST_CASE(bad_parameters_are_rejected) {
   BOOST_CHECK_THROW(spectrum_of(mesh, 0), Parameter_error);
   BOOST_CHECK_THROW(spectrum_of(mesh, 43), Parameter_error);
   BOOST_CHECK_NO_THROW(spectrum_of(mesh, 42));
+}
+
+BOOST_AUTO_TEST_CASE(ill_conditioned_mesh_converges_or_fails_with_a_message_never_garbage) {
+  // A 40 x 40 grid whose middle column of cells is squeezed to a width of 1e-7: a band of
+  // needle triangles with cotangent weights around 1e7 next to ordinary ones.
+  Mesh mesh = make_rectangle(1.0, 1.0, 40, 40);
+  const double x_min = std::min_element(mesh.points().begin(), mesh.points().end(),
+                                        [](const Point_3& a, const Point_3& b) { return a.x() < b.x(); })->x();
+  for (auto v : mesh.vertices()) {
+    const Point_3 p = mesh.point(v);
+    const long column = std::lround((p.x() - x_min) * 40);  // 0..40
+    const double x = column <= 20 ? column / 40.0 : 0.5 + 1e-7 + (column - 21) * (0.5 - 1e-7) / 19;
+    mesh.point(v) = Point_3(x, p.y(), p.z());
+  }
+  const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
+  const Eigen::SparseMatrix<double> stiffness = internal::cotangent_stiffness(arrays);
+  const Eigen::SparseMatrix<double> mass = internal::mass_matrix(arrays, false);
+  BOOST_TEST(stiffness.coeffs().cwiseAbs().maxCoeff() > 1e5);  // really ill-conditioned
+
+  // Defaults: whatever the solver returns must be eigenpairs (residual, B-orthonormality).
+  Spectrum_options options;
+  options.number_of_eigenfunctions = 8;
+  try {
+    const Spectrum s = internal::laplace_beltrami_spectrum(arrays, options);
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::VectorXd f = s.eigenfunctions.col(i);
+      const double residual = (stiffness * f - s.eigenvalues[i] * (mass * f)).norm();
+      // Backward error: the residual relative to the size of the matrices applied to f.
+      const double scale = stiffness.norm() * f.norm() + std::abs(s.eigenvalues[i]) * mass.norm() * f.norm();
+      BOOST_TEST(std::isfinite(s.eigenvalues[i]));
+      BOOST_TEST(residual <= 1e-9 * scale);
+    }
+    BOOST_TEST_MESSAGE("ill-conditioned grid: converged, lambda_2 = " << s.eigenvalues[1]);
+    const Eigen::MatrixXd gram = s.eigenfunctions.transpose() * mass * s.eigenfunctions;
+    BOOST_TEST((gram - Eigen::MatrixXd::Identity(8, 8)).cwiseAbs().maxCoeff() < 1e-6);
+  } catch (const Solver_error& e) {
+    BOOST_TEST_MESSAGE("ill-conditioned grid: " << e.what());
+    BOOST_TEST(std::string(e.what()).find("did not converge") != std::string::npos);
+  }
+
+  // An iteration cap the solver cannot meet is an error with a message, not a hang or a result.
+  options.max_iterations = 1;
+  options.tolerance = 1e-15;
+  options.number_of_eigenfunctions = 30;
+  try {
+    internal::laplace_beltrami_spectrum(arrays, options);
+    BOOST_FAIL("one Lanczos restart at tolerance 1e-15 cannot converge on this mesh");
+  } catch (const Solver_error& e) {
+    BOOST_TEST(std::string(e.what()).find("did not converge in 1 restarts") != std::string::npos);
+  }
 }
