@@ -152,18 +152,23 @@ Eigen::MatrixXd all_pairs(std::size_t n, unsigned jobs, const std::string& what,
   return m;
 }
 
-/// Median seconds per match on one core: up to 2,000 distinct pairs in batches of 100 (a single
-/// fast comparison is too short for the clock), the median of the batches' means.
+/// Median seconds per match on one core over all pairs i < j (an evenly spread 20,000 of them on
+/// larger data sets), timed in batches of 100 because a fast comparison is shorter than the
+/// clock's resolution: the median of the batches' means.
 double seconds_per_match(std::size_t n, const Pair_function& delta) {
+  const std::size_t all = n * (n - 1) / 2, wanted = std::min<std::size_t>(all, 20000);
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t i = 0; i < n && pairs.size() < 2000; ++i)
-    for (std::size_t j = i + 1; j < n && pairs.size() < 2000; ++j) pairs.emplace_back(i, j);
+  pairs.reserve(wanted);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j, ++k)
+      if (k * wanted / all != (k + 1) * wanted / all) pairs.emplace_back(i, j);
   std::vector<double> batches;
   volatile double sink = 0;
   for (std::size_t start = 0; start < pairs.size(); start += 100) {
     const std::size_t end = std::min(pairs.size(), start + 100);
     const Clock::time_point t = Clock::now();
-    for (std::size_t k = start; k < end; ++k) sink = sink + delta(pairs[k].first, pairs[k].second);
+    for (std::size_t p = start; p < end; ++p) sink = sink + delta(pairs[p].first, pairs[p].second);
     batches.push_back(seconds_since(t) / static_cast<double>(end - start));
   }
   return median(batches);
