@@ -36,6 +36,20 @@ if(ISOMATCH_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_compile_options(isomatch_options INTERFACE -mavx2 -mfma)
 endif()
 
+# Sanitizers and fuzzing (fuzz/, .ci/sanitizers). ISOMATCH_FUZZ implies the sanitizers: a
+# fuzzer without them misses most memory errors.
+option(ISOMATCH_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ISOMATCH_FUZZ "Build the libFuzzer targets of fuzz/ (Clang only; implies ISOMATCH_SANITIZE)" OFF)
+if(ISOMATCH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "ISOMATCH_FUZZ needs Clang's libFuzzer, but the compiler is ${CMAKE_CXX_COMPILER_ID}: "
+                      "configure a fresh build folder with -DCMAKE_CXX_COMPILER=clang++ (or the 'fuzz' preset)")
+endif()
+if(ISOMATCH_SANITIZE OR ISOMATCH_FUZZ)
+  set(ISOMATCH_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_compile_options(isomatch_options INTERFACE ${ISOMATCH_SANITIZER_FLAGS})
+  target_link_options(isomatch_options INTERFACE ${ISOMATCH_SANITIZER_FLAGS})
+endif()
+
 file(GLOB ISOMATCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(isomatch STATIC ${ISOMATCH_SOURCES})
 target_include_directories(isomatch PUBLIC
@@ -60,4 +74,8 @@ endif()
 if(ISOMATCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+
+if(ISOMATCH_FUZZ)
+  add_subdirectory(fuzz)
 endif()

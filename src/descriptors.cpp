@@ -357,10 +357,18 @@ Shape_descriptor read_descriptor(const std::string& path) {
     r.fail("descriptor size does not match its parameters");
   if (refs > 0 && cols > (std::size_t(1) << 40) / refs) r.fail("impossible descriptor size");
   r.need(8 * (refs * cols + refs * refs));
+  // Every PSSD component and every geodesic divided by g_max lies in [0, 1] by construction; a
+  // larger value, even finite, overflows the matching's sums of differences to infinity.
+  auto unit_interval = [&r](const char* what) {
+    const double v = r.f64();
+    if (!(v >= 0 && v <= 1)) r.fail(std::string(what) + " outside [0, 1]");
+    return v;
+  };
   d.pssd.resize(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(cols));
-  for (std::size_t i = 0; i < refs * cols; ++i) d.pssd.data()[i] = r.f64();
+  for (std::size_t i = 0; i < refs * cols; ++i) d.pssd.data()[i] = unit_interval("a descriptor value");
   d.reference_geodesics.resize(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(refs));
-  for (std::size_t i = 0; i < refs * refs; ++i) d.reference_geodesics.data()[i] = r.f64();
+  for (std::size_t i = 0; i < refs * refs; ++i)
+    d.reference_geodesics.data()[i] = unit_interval("a normalized reference geodesic distance");
   const std::size_t samples = r.count(24, "sample");
   d.anchors = r.u64();
   d.critical_points = r.u64();

@@ -211,7 +211,9 @@ Dissimilarity_table read_dissimilarity_csv(const std::string& path) {
                         std::to_string(it->second + 2) + " and " + std::to_string(c + 2) + ")");
   }
 
-  table.values.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  // Grown row by row, not allocated n x n up front: a wide header over few rows must be an
+  // error about the rows, not an allocation of n^2 doubles.
+  std::vector<double> values;
   std::size_t count = 0;
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const internal::Csv_row& row = rows[r];
@@ -248,7 +250,7 @@ Dissimilarity_table read_dissimilarity_csv(const std::string& path) {
           throw Input_error(where + "value '" + cell + "' in column '" + table.names[c] +
                             "' is not a number (or is out of the double range)");
       }
-      table.values(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(c)) = value;
+      values.push_back(value);
     }
     ++count;
   }
@@ -256,6 +258,8 @@ Dissimilarity_table read_dissimilarity_csv(const std::string& path) {
     throw Input_error(at(path, rows.back().line) + "the file ends after " + std::to_string(count) + " of " +
                       std::to_string(n) + " rows (next expected row: '" + table.names[count] +
                       "'); the matrix must be square");
+  const Eigen::Index size = static_cast<Eigen::Index>(n);
+  table.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), size, size);
   return table;
 }
 
