@@ -30,7 +30,8 @@ void require_distance_matrix(const Eigen::MatrixXd& distances, int bins, const c
 Eigen::VectorXd normalized_histogram(const std::vector<double>& values, double upper, int bins) {
   Eigen::VectorXd histogram = Eigen::VectorXd::Zero(bins);
   for (const double x : values) {
-    const int k = std::min(bins - 1, static_cast<int>(x / upper * bins));
+    // Clamped in double: a ratio far above `upper` would not fit an int.
+    const int k = static_cast<int>(std::min(x / upper * bins, static_cast<double>(bins - 1)));
     histogram(k) += 1;
   }
   return histogram / static_cast<double>(values.size());

@@ -17,9 +17,10 @@ void geodesic_histogram(const double* distances, std::size_t count, double g_max
   for (std::size_t i = 0; i < count; ++i) {
     const double d = distances[i];
     if (!(d > 0) || !std::isfinite(d)) continue;
-    // Bin k holds ((k-1) g_max / B, k g_max / B]: ceil(d B / g_max) - 1, clamped to the last bin.
-    int k = static_cast<int>(std::ceil(d * bins / g_max)) - 1;
-    k = std::min(std::max(k, 0), bins - 1);
+    // Bin k holds ((k-1) g_max / B, k g_max / B]: ceil(d B / g_max) - 1, clamped to the last bin
+    // (in double first: a distance far above g_max would not fit an int).
+    const double bin = std::ceil(d * bins / g_max) - 1;
+    const int k = static_cast<int>(std::min(std::max(bin, 0.0), static_cast<double>(bins - 1)));
     out[k] += 1;
     ++total;
   }
