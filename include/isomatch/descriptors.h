@@ -139,8 +139,8 @@ Shape_descriptor describe_shape(const TriangleMesh& mesh, const NamedParameters&
 void write_descriptor(const std::string& path, const Shape_descriptor& descriptor);
 
 /// Reads a `.isod` file. Throws Input_error naming the file if it is missing, truncated,
-/// corrupted (checksum), of another format version, or holds inconsistent sizes or non-finite
-/// values.
+/// corrupted (checksum), of another format version, or holds inconsistent sizes, non-finite
+/// values, or PSSD values or normalized reference geodesic distances outside [0, 1].
 Shape_descriptor read_descriptor(const std::string& path);
 
 /// Format version written by write_descriptor() and the only one read_descriptor() accepts.

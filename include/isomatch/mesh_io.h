@@ -4,7 +4,8 @@
 // (triangulating polygons, merging duplicated points, removing isolated vertices, orienting
 // faces consistently, keeping the largest component) or throws an error naming the file and
 // the problem (unreadable or truncated file, no faces, non-finite coordinates, indices out of
-// range, non-manifold edges or vertices, zero-area faces).
+// range, non-manifold edges or vertices, zero-area faces). OFF and PLY are read by isomatch's own
+// parsers, which bound every count by the size of the file; OBJ and STL by CGAL's readers.
 #ifndef ISOMATCH_MESH_IO_H
 #define ISOMATCH_MESH_IO_H
 
