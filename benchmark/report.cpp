@@ -24,37 +24,54 @@ const Row* find_row(const Report& report, const std::string& name) {
   return nullptr;
 }
 
-// The paper's rows with our names; Table 1 names the FPS variants without the suffix.
-struct Paper_row {
-  const char* name;     // our row name
-  const char* label;    // as printed in the table
-  double paper[10];     // the paper's values: standard P50 P100 BEP RP NN, finest the same
+// The paper's values (standard P50 P100 BEP RP NN, then finest the same) by our row name; its
+// Tables 1 and 2 share rows, which have the same values in both.
+struct Paper_values {
+  const char* name;
+  double values[10];
 };
 
-constexpr Paper_row table_1[] = {
-    {"OurBGM 100", "OurBGM 100", {99.0, 92.1, 91.9, 87.2, 100, 99.4, 95.8, 95.2, 93.3, 100}},
-    {"Reuter06", "Reuter06", {98.2, 90.7, 89.1, 87.8, 98.9, 98.7, 95.7, 95.2, 94.0, 98.9}},
-    {"OurFV 100", "OurFV 100", {98.1, 89.0, 90.0, 81.9, 98.9, 98.7, 93.9, 96.2, 88.1, 98.9}},
-    {"RuSa08 256 FPS", "RuSa08 256", {97.2, 91.5, 94.0, 85.5, 96.7, 97.5, 94.3, 95.6, 90.0, 96.7}},
-    {"RuSa08 100 FPS", "RuSa08 100", {93.7, 87.4, 92.1, 77.1, 92.2, 94.1, 90.2, 94.3, 81.2, 92.2}},
-    {"Osada02 G2 FPS", "Osada02 G2 FPS", {91.2, 83.7, 84.3, 74.9, 91.1, 91.9, 87.4, 89.8, 79.7, 91.1}},
-    {"Hamza03 FPS", "Hamza03 FPS", {90.7, 82.5, 83.3, 74.3, 88.9, 91.2, 87.1, 88.6, 80.5, 88.9}},
+constexpr Paper_values paper_values[] = {
+    {"OurBGM 100", {99.0, 92.1, 91.9, 87.2, 100, 99.4, 95.8, 95.2, 93.3, 100}},
+    {"Reuter06", {98.2, 90.7, 89.1, 87.8, 98.9, 98.7, 95.7, 95.2, 94.0, 98.9}},
+    {"OurFV 100", {98.1, 89.0, 90.0, 81.9, 98.9, 98.7, 93.9, 96.2, 88.1, 98.9}},
+    {"RuSa08 256 FPS", {97.2, 91.5, 94.0, 85.5, 96.7, 97.5, 94.3, 95.6, 90.0, 96.7}},
+    {"RuSa08 100 OURS", {95.7, 91.2, 95.0, 85.8, 96.7, 97.2, 93.8, 95.6, 89.8, 96.7}},
+    {"RuSa08 100 FPS", {93.7, 87.4, 92.1, 77.1, 92.2, 94.1, 90.2, 94.3, 81.2, 92.2}},
+    {"RuSa08 100 UNIF", {77.2, 65.1, 69.2, 53.5, 75.6, 78.8, 66.8, 68.9, 55.5, 75.6}},
+    {"Osada02 G2 OURS", {91.4, 82.3, 83.1, 73.4, 92.2, 92.2, 86.4, 89.0, 78.5, 92.2}},
+    {"Osada02 G2 FPS", {91.2, 83.7, 84.3, 74.9, 91.1, 91.9, 87.4, 89.8, 79.7, 91.1}},
+    {"Osada02 G2 UNIF", {84.6, 75.9, 80.5, 65.7, 83.3, 85.6, 79.4, 85.0, 69.3, 83.3}},
+    {"Hamza03 OURS", {91.4, 81.3, 81.3, 70.7, 92.2, 92.0, 85.8, 86.9, 76.6, 92.2}},
+    {"Hamza03 FPS", {90.7, 82.5, 83.3, 74.3, 88.9, 91.2, 87.1, 88.6, 80.5, 88.9}},
+    {"Hamza03 UNIF", {90.4, 79.4, 81.8, 67.8, 88.9, 90.9, 83.9, 87.1, 74.0, 88.9}},
 };
+
+// A row of one of the paper's tables: our row name and the label the table prints (Table 1
+// names the FPS variants of RuSa08 without the suffix).
+struct Paper_row {
+  const char* name;
+  const char* label;
+};
+
+constexpr Paper_row table_1[] = {{"OurBGM 100", "OurBGM 100"},         {"Reuter06", "Reuter06"},
+                                 {"OurFV 100", "OurFV 100"},           {"RuSa08 256 FPS", "RuSa08 256"},
+                                 {"RuSa08 100 FPS", "RuSa08 100"},     {"Osada02 G2 FPS", "Osada02 G2 FPS"},
+                                 {"Hamza03 FPS", "Hamza03 FPS"}};
 
 constexpr Paper_row table_2[] = {
-    {"OurBGM 100", "OurBGM 100", {99.0, 92.1, 91.9, 87.2, 100, 99.4, 95.8, 95.2, 93.3, 100}},
-    {"OurFV 100", "OurFV 100", {98.1, 89.0, 90.0, 81.9, 98.9, 98.7, 93.9, 96.2, 88.1, 98.9}},
-    {"RuSa08 256 FPS", "RuSa08 256 FPS", {97.2, 91.5, 94.0, 85.5, 96.7, 97.5, 94.3, 95.6, 90.0, 96.7}},
-    {"RuSa08 100 OURS", "RuSa08 100 OURS", {95.7, 91.2, 95.0, 85.8, 96.7, 97.2, 93.8, 95.6, 89.8, 96.7}},
-    {"RuSa08 100 FPS", "RuSa08 100 FPS", {93.7, 87.4, 92.1, 77.1, 92.2, 94.1, 90.2, 94.3, 81.2, 92.2}},
-    {"RuSa08 100 UNIF", "RuSa08 100 UNIF", {77.2, 65.1, 69.2, 53.5, 75.6, 78.8, 66.8, 68.9, 55.5, 75.6}},
-    {"Osada02 G2 OURS", "Osada02 G2 OURS", {91.4, 82.3, 83.1, 73.4, 92.2, 92.2, 86.4, 89.0, 78.5, 92.2}},
-    {"Osada02 G2 FPS", "Osada02 G2 FPS", {91.2, 83.7, 84.3, 74.9, 91.1, 91.9, 87.4, 89.8, 79.7, 91.1}},
-    {"Osada02 G2 UNIF", "Osada02 G2 UNIF", {84.6, 75.9, 80.5, 65.7, 83.3, 85.6, 79.4, 85.0, 69.3, 83.3}},
-    {"Hamza03 OURS", "Hamza03 OURS", {91.4, 81.3, 81.3, 70.7, 92.2, 92.0, 85.8, 86.9, 76.6, 92.2}},
-    {"Hamza03 FPS", "Hamza03 FPS", {90.7, 82.5, 83.3, 74.3, 88.9, 91.2, 87.1, 88.6, 80.5, 88.9}},
-    {"Hamza03 UNIF", "Hamza03 UNIF", {90.4, 79.4, 81.8, 67.8, 88.9, 90.9, 83.9, 87.1, 74.0, 88.9}},
-};
+    {"OurBGM 100", "OurBGM 100"},           {"OurFV 100", "OurFV 100"},
+    {"RuSa08 256 FPS", "RuSa08 256 FPS"},   {"RuSa08 100 OURS", "RuSa08 100 OURS"},
+    {"RuSa08 100 FPS", "RuSa08 100 FPS"},   {"RuSa08 100 UNIF", "RuSa08 100 UNIF"},
+    {"Osada02 G2 OURS", "Osada02 G2 OURS"}, {"Osada02 G2 FPS", "Osada02 G2 FPS"},
+    {"Osada02 G2 UNIF", "Osada02 G2 UNIF"}, {"Hamza03 OURS", "Hamza03 OURS"},
+    {"Hamza03 FPS", "Hamza03 FPS"},         {"Hamza03 UNIF", "Hamza03 UNIF"}};
+
+const double* paper_values_of(const std::string& name) {
+  for (const Paper_values& p : paper_values)
+    if (name == p.name) return p.values;
+  return nullptr;
+}
 
 void five_measures(std::ostringstream& md, const Retrieval_measures& m) {
   md << " | " << percent(m.p50) << " | " << percent(m.p100) << " | " << percent(m.second_tier) << " | "
@@ -79,7 +96,8 @@ void paper_table(std::ostringstream& md, const Report& report, const std::string
     five_measures(md, row->coarse);
     five_measures(md, row->fine);
     md << " |\n| *paper*";
-    for (double v : paper->paper) md << " | *" << std::fixed << std::setprecision(1) << v << "*";
+    const double* values = paper_values_of(paper->name);
+    for (int k = 0; k < 10; ++k) md << " | *" << std::fixed << std::setprecision(1) << values[k] << "*";
     md << " |\n";
   }
   md << "\n";
