@@ -63,414 +63,6 @@ void require_histograms(const Descriptor_matrix& a, const Descriptor_matrix& b,
 
 }  // namespace
 
-// =============================================================================================
-// Dense linear assignment (Jonker-Volgenant)
-// =============================================================================================
-//
-// Invariant of every phase, with u_i implicit: each assigned row i is assigned to a column that
-// minimizes cost(i, j) - v_j over j. This is dual feasibility plus complementary slackness with
-// u_i = cost(i, x_i) - v_{x_i}, so an assignment of every row is optimal. When columns > rows,
-// optimality of the injection also needs v_j = 0 on the columns left free and v_j <= 0
-// elsewhere: the rectangular path starts from v = 0 and only ever lowers v on assigned columns
-// (assigned columns stay assigned), which keeps both.
-//
-// The three inner loops (column minima, the two smallest reduced costs of a row, one Dijkstra
-// step) run over whole padded rows, 4 columns per AVX2 instruction; padding columns cost +inf,
-// so they are never a minimum, and are marked assigned so that they never end a search.
-
-namespace internal {
-
-namespace {
-
-constexpr std::int64_t free_slot = -1;
-constexpr std::int64_t padding_slot = std::numeric_limits<std::int64_t>::max();
-
-struct Two_smallest {
-  double first;
-  std::size_t first_column;
-  double second;  // at another column
-};
-
-#if defined(__AVX2__)
-
-// Per-lane two smallest values, and the column of the smallest (as int64 bit patterns in double
-// lanes). The kernels keep two of these so that two dependency chains of compare-and-blend run
-// in parallel.
-struct Two_smallest_lanes {
-  __m256d first = _mm256_set1_pd(infinity), second = first;
-  __m256d first_column = _mm256_setzero_pd();
-
-  void update(__m256d h, __m256d column) {
-    const __m256d below_first = _mm256_cmp_pd(h, first, _CMP_LT_OQ);
-    second = _mm256_blendv_pd(_mm256_min_pd(second, h), first, below_first);
-    first = _mm256_blendv_pd(first, h, below_first);
-    first_column = _mm256_blendv_pd(first_column, column, below_first);
-  }
-
-  // Inserts another set's lanes, which hold other columns.
-  void fold(__m256d other_first, __m256d other_first_column, __m256d other_second) {
-    update(other_first, other_first_column);
-    second = _mm256_min_pd(second, other_second);
-  }
-};
-
-// Per-lane nearest column of a Dijkstra step (the first one met among equally near ones).
-struct Nearest_lanes {
-  __m256d distance = _mm256_set1_pd(infinity);
-  __m256d column = _mm256_setzero_pd();
-
-  void update(__m256d k, __m256d index) {
-    const __m256d take = _mm256_cmp_pd(k, distance, _CMP_LT_OQ);
-    distance = _mm256_blendv_pd(distance, k, take);
-    column = _mm256_blendv_pd(column, index, take);
-  }
-};
-
-inline std::size_t first_lane_index(__m256d lanes) {
-  return static_cast<std::size_t>(_mm_cvtsi128_si64(_mm256_castsi256_si128(_mm256_castpd_si256(lanes))));
-}
-
-#endif
-
-// The smallest and second smallest of row[j] - v[j] over a padded row, at distinct columns (on
-// ties the first value met is kept first).
-Two_smallest two_smallest_reduced_costs(const double* row, const double* v, std::size_t stride) {
-#if defined(__AVX2__)
-  Two_smallest_lanes even, odd;
-  __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
-  const __m256i four = _mm256_set1_epi64x(4);
-  std::size_t j = 0;
-  for (; j + 8 <= stride; j += 8) {
-    even.update(_mm256_sub_pd(_mm256_loadu_pd(row + j), _mm256_loadu_pd(v + j)),
-                _mm256_castsi256_pd(index));
-    index = _mm256_add_epi64(index, four);
-    odd.update(_mm256_sub_pd(_mm256_loadu_pd(row + j + 4), _mm256_loadu_pd(v + j + 4)),
-               _mm256_castsi256_pd(index));
-    index = _mm256_add_epi64(index, four);
-  }
-  if (j < stride)
-    even.update(_mm256_sub_pd(_mm256_loadu_pd(row + j), _mm256_loadu_pd(v + j)),
-                _mm256_castsi256_pd(index));
-  // Fold the lanes together: inserting a partner's two smallest into a lane's keeps the two
-  // smallest of both (partners hold disjoint columns), so after folding the odd set in and two
-  // lane permutations every lane holds the two smallest of the row.
-  even.fold(odd.first, odd.first_column, odd.second);
-  even.fold(_mm256_permute2f128_pd(even.first, even.first, 1),
-            _mm256_permute2f128_pd(even.first_column, even.first_column, 1),
-            _mm256_permute2f128_pd(even.second, even.second, 1));
-  even.fold(_mm256_permute_pd(even.first, 5), _mm256_permute_pd(even.first_column, 5),
-            _mm256_permute_pd(even.second, 5));
-  return {_mm256_cvtsd_f64(even.first), first_lane_index(even.first_column),
-          _mm256_cvtsd_f64(even.second)};
-#else
-  Two_smallest t{row[0] - v[0], 0, infinity};
-  for (std::size_t j = 1; j < stride; ++j) {
-    const double h = row[j] - v[j];
-    if (h < t.first) {
-      t.second = t.first;
-      t.first = h;
-      t.first_column = j;
-    } else {
-      t.second = std::min(t.second, h);
-    }
-  }
-  return t;
-#endif
-}
-
-// The first column other than `excluded` whose reduced cost is `value` (one must exist).
-std::size_t column_with_reduced_cost(const double* row, const double* v,
-                                     double value, std::size_t excluded) {
-  std::size_t j = 0;
-  while (j == excluded || row[j] - v[j] != value) ++j;
-  return j;
-}
-
-struct Nearest_column {
-  double distance;
-  std::size_t column;
-};
-
-// One Dijkstra step: relaxes the tentative distances `key` of the columns through `row`
-// (distance offset + row[j] - v[j]), then returns the nearest unscanned column. Scanned columns
-// hold NaN in `key`, which no comparison selects.
-Nearest_column relax_and_find_nearest(const double* row, const double* v, double* key,
-                                      std::int64_t* predecessor, std::size_t stride,
-                                      double offset, std::int64_t row_index) {
-#if defined(__AVX2__)
-  const __m256d shift = _mm256_set1_pd(offset);
-  const __m256d source = _mm256_castsi256_pd(_mm256_set1_epi64x(row_index));
-  __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
-  const __m256i four = _mm256_set1_epi64x(4);
-  auto relax = [&](std::size_t j, Nearest_lanes& lanes) {
-    const __m256d candidate =
-        _mm256_add_pd(shift, _mm256_sub_pd(_mm256_loadu_pd(row + j), _mm256_loadu_pd(v + j)));
-    __m256d k = _mm256_loadu_pd(key + j);
-    const __m256d shorter = _mm256_cmp_pd(candidate, k, _CMP_LT_OQ);
-    k = _mm256_blendv_pd(k, candidate, shorter);
-    _mm256_storeu_pd(key + j, k);
-    double* pred = reinterpret_cast<double*>(predecessor + j);
-    _mm256_storeu_pd(pred, _mm256_blendv_pd(_mm256_loadu_pd(pred), source, shorter));
-    lanes.update(k, _mm256_castsi256_pd(index));
-    index = _mm256_add_epi64(index, four);
-  };
-  Nearest_lanes even, odd;
-  std::size_t j = 0;
-  for (; j + 8 <= stride; j += 8) {
-    relax(j, even);
-    relax(j + 4, odd);
-  }
-  if (j < stride) relax(j, even);
-  even.update(odd.distance, odd.column);
-  even.update(_mm256_permute2f128_pd(even.distance, even.distance, 1),
-              _mm256_permute2f128_pd(even.column, even.column, 1));
-  even.update(_mm256_permute_pd(even.distance, 5), _mm256_permute_pd(even.column, 5));
-  return {_mm256_cvtsd_f64(even.distance), first_lane_index(even.column)};
-#else
-  Nearest_column nearest{infinity, 0};
-  for (std::size_t j = 0; j < stride; ++j) {
-    const double candidate = offset + (row[j] - v[j]);
-    if (candidate < key[j]) {
-      key[j] = candidate;
-      predecessor[j] = row_index;
-    }
-    if (key[j] < nearest.distance) nearest = {key[j], j};
-  }
-  return nearest;
-#endif
-}
-
-// v_j = min_i cost(i, j) and the first row attaining it, over padded rows.
-void column_minima(const double* cost, std::size_t n, std::size_t stride, double* minimum,
-                   std::int64_t* minimum_row) {
-#if defined(__AVX2__)
-  // Blocks of 8 columns down all rows, the running minima in registers.
-  for (std::size_t j = 0; j < stride; j += 8) {
-    const bool two = j + 4 < stride;
-    __m256d m0 = _mm256_loadu_pd(cost + j), m1 = two ? _mm256_loadu_pd(cost + j + 4) : m0;
-    __m256d r0 = _mm256_setzero_pd(), r1 = r0;
-    for (std::size_t i = 1; i < n; ++i) {
-      const double* row = cost + i * stride + j;
-      const __m256d row_index = _mm256_castsi256_pd(_mm256_set1_epi64x(static_cast<std::int64_t>(i)));
-      const __m256d c0 = _mm256_loadu_pd(row);
-      const __m256d below0 = _mm256_cmp_pd(c0, m0, _CMP_LT_OQ);
-      m0 = _mm256_blendv_pd(m0, c0, below0);
-      r0 = _mm256_blendv_pd(r0, row_index, below0);
-      if (two) {
-        const __m256d c1 = _mm256_loadu_pd(row + 4);
-        const __m256d below1 = _mm256_cmp_pd(c1, m1, _CMP_LT_OQ);
-        m1 = _mm256_blendv_pd(m1, c1, below1);
-        r1 = _mm256_blendv_pd(r1, row_index, below1);
-      }
-    }
-    _mm256_storeu_pd(minimum + j, m0);
-    _mm256_storeu_pd(reinterpret_cast<double*>(minimum_row + j), r0);
-    if (two) {
-      _mm256_storeu_pd(minimum + j + 4, m1);
-      _mm256_storeu_pd(reinterpret_cast<double*>(minimum_row + j + 4), r1);
-    }
-  }
-#else
-  std::copy(cost, cost + stride, minimum);
-  std::fill(minimum_row, minimum_row + stride, 0);
-  for (std::size_t i = 1; i < n; ++i) {
-    const double* row = cost + i * stride;
-    for (std::size_t j = 0; j < stride; ++j)
-      if (row[j] < minimum[j]) {
-        minimum[j] = row[j];
-        minimum_row[j] = static_cast<std::int64_t>(i);
-      }
-  }
-#endif
-}
-
-// Column reduction and reduction transfer (square case): v_j = min_i cost(i, j), each row that
-// is the minimum of some column takes one of them, and a row that took exactly one column passes
-// the slack to its second best column into v, which makes its column less attractive to others.
-void column_reduction(const double* cost, std::size_t n, std::size_t stride,
-                      Assignment_workspace& w) {
-  auto& v = w.column_dual;
-  auto& x = w.row_column;
-  auto& y = w.column_row;
-  auto& minima = w.column_minima;
-  column_minima(cost, n, stride, v.data(), w.predecessor.data());
-  // Padding columns keep v = 0, so that their reduced costs stay +inf (not inf - inf).
-  std::fill(v.begin() + static_cast<std::ptrdiff_t>(n), v.end(), 0.);
-  minima.assign(n, 0u);
-  for (std::size_t j = n; j-- > 0;) {
-    const std::size_t i = static_cast<std::size_t>(w.predecessor[j]);
-    if (minima[i]++ == 0) {
-      x[i] = static_cast<std::int64_t>(j);
-      y[j] = static_cast<std::int64_t>(i);
-    }
-  }
-  w.free_rows.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (minima[i] == 0) {
-      w.free_rows.push_back(i);
-    } else if (minima[i] == 1) {
-      // The row's reduced cost on its column is 0, the smallest of the row, so the second
-      // smallest is the smallest over the other columns.
-      v[static_cast<std::size_t>(x[i])] -=
-          two_smallest_reduced_costs(cost + i * stride, v.data(), stride).second;
-    }
-  }
-}
-
-// Rectangular start: v = 0, and each row takes its cheapest column when that column is free.
-void greedy_rows(const double* cost, std::size_t n, std::size_t stride, Assignment_workspace& w) {
-  auto& x = w.row_column;
-  auto& y = w.column_row;
-  std::fill(w.column_dual.begin(), w.column_dual.end(), 0.);
-  w.free_rows.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t j =
-        two_smallest_reduced_costs(cost + i * stride, w.column_dual.data(), stride).first_column;
-    if (y[j] == free_slot) {
-      x[i] = static_cast<std::int64_t>(j);
-      y[j] = static_cast<std::int64_t>(i);
-    } else {
-      w.free_rows.push_back(i);
-    }
-  }
-}
-
-// Augmenting row reduction, two passes: a free row takes its best column j1 and lowers v_{j1}
-// until its second best column is as good, so that the row it displaces finds j1 more expensive
-// and moves on. Displaced rows are processed again at once after a strict decrease, else in the
-// next pass. Lowering v_{j1} only raises other rows' reduced costs on j1, so the invariant holds
-// after every step. Chains of small decreases can be long (and floating point cannot promise
-// that they end soon), so a pass re-processes at most as many rows at once as it started with;
-// rows still free go to the shortest augmenting paths. A re-processing and a Dijkstra step
-// cost the same (one vector pass over a row), and on descriptor costs (r = 100 to 200) this cap
-// minimizes their total: a larger one trades few saved steps for many more re-processings.
-void augmenting_row_reduction(const double* cost, std::size_t stride, Assignment_workspace& w) {
-  auto& v = w.column_dual;
-  auto& x = w.row_column;
-  auto& y = w.column_row;
-  for (int pass = 0; pass < 2 && !w.free_rows.empty(); ++pass) {
-    auto& rows = w.free_rows;
-    auto& next = w.next_free_rows;
-    next.clear();
-    std::size_t budget = rows.size();
-    std::size_t k = 0;
-    while (k < rows.size()) {
-      const std::size_t i = rows[k++];
-      const Two_smallest t = two_smallest_reduced_costs(cost + i * stride, v.data(), stride);
-      std::size_t j1 = t.first_column;
-      std::int64_t displaced = y[j1];
-      const bool decrease = t.first < t.second;
-      if (decrease) {
-        v[j1] -= t.second - t.first;
-      } else if (displaced != free_slot) {
-        // Tie: the second best column is as cheap; take it, it may be free.
-        j1 = column_with_reduced_cost(cost + i * stride, v.data(), t.second, j1);
-        displaced = y[j1];
-      }
-      x[i] = static_cast<std::int64_t>(j1);
-      y[j1] = static_cast<std::int64_t>(i);
-      if (displaced != free_slot) {
-        x[static_cast<std::size_t>(displaced)] = free_slot;
-        if (decrease && budget > 0) {
-          --budget;
-          rows[--k] = static_cast<std::size_t>(displaced);
-        } else {
-          next.push_back(static_cast<std::size_t>(displaced));
-        }
-      }
-    }
-    std::swap(w.free_rows, w.next_free_rows);
-  }
-}
-
-// Dijkstra on reduced costs from the free row `root` to the nearest free column, then the dual
-// update that keeps the invariant and the augmentation along the path.
-void shortest_augmenting_path(const double* cost, std::size_t stride, std::size_t root,
-                              Assignment_workspace& w) {
-  auto& v = w.column_dual;
-  auto& x = w.row_column;
-  auto& y = w.column_row;
-  auto& key = w.distance;
-  auto& scanned = w.scanned;
-  auto& scanned_distance = w.scanned_distance;
-  std::fill(key.begin(), key.end(), infinity);
-  scanned.clear();
-  scanned_distance.clear();
-  std::size_t row = root;
-  double offset = 0.;  // distance of the column through which `row` is reached, minus u_row
-  Nearest_column nearest;
-  for (;;) {
-    nearest = relax_and_find_nearest(cost + row * stride, v.data(), key.data(),
-                                     w.predecessor.data(), stride, offset,
-                                     static_cast<std::int64_t>(row));
-    if (y[nearest.column] != free_slot) {
-      // A free column as near ends the search now; with many ties (integer or constant costs)
-      // this saves whole sweeps over equally near assigned columns. Only worth a look while
-      // few columns are free (always, when square).
-      if (w.free_columns.size() <= 64)
-        for (const std::size_t f : w.free_columns)
-          if (key[f] == nearest.distance) {
-            nearest.column = f;
-            break;
-          }
-    }
-    const std::size_t j = nearest.column;
-    if (y[j] == free_slot) break;
-    key[j] = std::numeric_limits<double>::quiet_NaN();
-    scanned.push_back(j);
-    scanned_distance.push_back(nearest.distance);
-    row = static_cast<std::size_t>(y[j]);
-    offset = nearest.distance - (cost[row * stride + j] - v[j]);
-  }
-  for (std::size_t s = 0; s < scanned.size(); ++s)
-    v[scanned[s]] += scanned_distance[s] - nearest.distance;
-  auto& free_columns = w.free_columns;
-  free_columns.erase(std::find(free_columns.begin(), free_columns.end(), nearest.column));
-  std::size_t j = nearest.column;
-  for (;;) {
-    const std::size_t i = static_cast<std::size_t>(w.predecessor[j]);
-    y[j] = static_cast<std::int64_t>(i);
-    const std::int64_t previous = x[i];
-    x[i] = static_cast<std::int64_t>(j);
-    if (i == root) break;
-    j = static_cast<std::size_t>(previous);
-  }
-}
-
-}  // namespace
-
-double solve_dense_assignment(const double* cost, std::size_t n, std::size_t m,
-                              std::size_t stride, std::size_t* row_to_column,
-                              Assignment_workspace& w) {
-  w.column_dual.assign(stride, 0.);
-  w.distance.resize(stride);
-  w.predecessor.assign(stride, 0);
-  w.row_column.assign(n, free_slot);
-  w.column_row.assign(stride, padding_slot);
-  std::fill(w.column_row.begin(), w.column_row.begin() + static_cast<std::ptrdiff_t>(m), free_slot);
-  if (m == 1) {
-    w.row_column[0] = 0;
-  } else {
-    if (n == m)
-      column_reduction(cost, n, stride, w);
-    else
-      greedy_rows(cost, n, stride, w);
-    augmenting_row_reduction(cost, stride, w);
-    w.free_columns.clear();
-    for (std::size_t j = 0; j < m; ++j)
-      if (w.column_row[j] == free_slot) w.free_columns.push_back(j);
-    for (std::size_t i = 0; i < n; ++i)
-      if (w.row_column[i] == free_slot) shortest_augmenting_path(cost, stride, i, w);
-  }
-  double total = 0.;
-  for (std::size_t i = 0; i < n; ++i) {
-    row_to_column[i] = static_cast<std::size_t>(w.row_column[i]);
-    total += cost[i * stride + row_to_column[i]];
-  }
-  return total;
-}
-
-}  // namespace internal
 
 Linear_assignment solve_linear_assignment(const Cost_matrix& cost) {
   require_finite(cost, "solve_linear_assignment");
@@ -732,6 +324,107 @@ bool l1_cost_matrix(const double* a, std::size_t rows_a, const double* b, std::s
   return true;
 }
 
+namespace {
+
+// x / descriptor_quantum rounded to nearest into out; false if an entry is outside [0, 1] or NaN.
+bool quantize(const double* x, std::size_t count, std::int32_t* out) {
+  std::size_t k = 0;
+  bool in_range = true;
+#if defined(__AVX2__)
+  const __m256d scale = _mm256_set1_pd(1. / descriptor_quantum);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.);
+  __m256d outside = _mm256_setzero_pd();
+  for (; k + 4 <= count; k += 4) {
+    const __m256d value = _mm256_loadu_pd(x + k);
+    // Unordered comparisons: a NaN is outside too.
+    outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, zero, _CMP_NGE_UQ));
+    outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, one, _CMP_NLE_UQ));
+    // Converts with the current rounding mode, to nearest by default, as nearbyint below.
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k),
+                     _mm256_cvtpd_epi32(_mm256_mul_pd(value, scale)));
+  }
+  in_range = _mm256_movemask_pd(outside) == 0;
+#endif
+  for (; k < count; ++k) {
+    const double value = x[k];
+    if (!(value >= 0. && value <= 1.)) return false;
+    out[k] = static_cast<std::int32_t>(std::nearbyint(value / descriptor_quantum));
+  }
+  return in_range;
+}
+
+}  // namespace
+
+bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double* b,
+                              std::size_t rows_b, std::size_t d, std::int32_t* out,
+                              std::size_t out_stride, Quantized_cost_scratch& s) {
+  s.a.resize(rows_a * d);
+  s.b.resize(rows_b * d);
+  if (!quantize(a, rows_a * d, s.a.data()) || !quantize(b, rows_b * d, s.b.data())) return false;
+  // Row sums in 64 bits, checked before the 32-bit kernel: |qa - qb| = qa + qb - 2 min(qa, qb),
+  // and every partial sum of minima is at most the smaller row sum.
+  auto row_sums = [d](const std::vector<std::int32_t>& q, std::size_t rows, std::vector<std::int32_t>& sums) {
+    std::int64_t largest = 0;
+    sums.assign(rows, 0);
+    for (std::size_t i = 0; i < rows; ++i) {
+      std::int64_t sum = 0;
+      for (std::size_t k = 0; k < d; ++k) sum += q[i * d + k];
+      largest = std::max(largest, sum);
+      sums[i] = static_cast<std::int32_t>(std::min<std::int64_t>(sum, max_integer_assignment_cost));
+    }
+    return largest;
+  };
+  if (row_sums(s.a, rows_a, s.sum_a) + row_sums(s.b, rows_b, s.sum_b) > max_integer_assignment_cost)
+    return false;
+#if defined(__AVX2__)
+  // b transposed to d x stride, 16 columns per block as in l1_cost_matrix(), here 8 int32 per
+  // vector: four rows of a against 16 columns keep 8 accumulators in registers over the d
+  // components, and each pair of loaded column vectors serves the four rows.
+  const std::size_t stride = round_up(rows_b, 16);
+  s.transposed_b.assign(d * stride, 0);
+  for (std::size_t j = 0; j < rows_b; ++j)
+    for (std::size_t k = 0; k < d; ++k) s.transposed_b[k * stride + j] = s.b[j * d + k];
+  s.sum_b.resize(stride, 0);
+  auto load = [](const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
+  for (std::size_t i = 0; i < rows_a; i += 4) {
+    const std::int32_t* row[4];
+    for (std::size_t t = 0; t < 4; ++t) row[t] = s.a.data() + std::min(i + t, rows_a - 1) * d;
+    for (std::size_t jb = 0; jb < rows_b; jb += 16) {
+      __m256i minima[4][2];
+      for (auto& m : minima) m[0] = m[1] = _mm256_setzero_si256();
+      const std::int32_t* column = s.transposed_b.data() + jb;
+      for (std::size_t k = 0; k < d; ++k, column += stride) {
+        const __m256i b0 = load(column), b1 = load(column + 8);
+        for (std::size_t t = 0; t < 4; ++t) {
+          const __m256i x = _mm256_set1_epi32(row[t][k]);
+          minima[t][0] = _mm256_add_epi32(minima[t][0], _mm256_min_epi32(x, b0));
+          minima[t][1] = _mm256_add_epi32(minima[t][1], _mm256_min_epi32(x, b1));
+        }
+      }
+      const __m256i sum_b0 = load(s.sum_b.data() + jb), sum_b1 = load(s.sum_b.data() + jb + 8);
+      const std::size_t count = std::min<std::size_t>(16, rows_b - jb);
+      for (std::size_t t = 0; t < 4 && i + t < rows_a; ++t) {
+        const __m256i sum_a = _mm256_set1_epi32(s.sum_a[i + t]);
+        alignas(32) std::int32_t block[16];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(block),
+                           _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b0), _mm256_add_epi32(minima[t][0], minima[t][0])));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(block + 8),
+                           _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b1), _mm256_add_epi32(minima[t][1], minima[t][1])));
+        std::copy(block, block + count, out + (i + t) * out_stride + jb);
+      }
+    }
+  }
+#else
+  for (std::size_t i = 0; i < rows_a; ++i)
+    for (std::size_t j = 0; j < rows_b; ++j) {
+      std::int32_t minima = 0;
+      for (std::size_t k = 0; k < d; ++k) minima += std::min(s.a[i * d + k], s.b[j * d + k]);
+      out[i * out_stride + j] = s.sum_a[i] + s.sum_b[j] - 2 * minima;
+    }
+#endif
+  return true;
+}
+
 void chi_squared_cost_matrix(const double* a, std::size_t rows_a, const double* b,
                              std::size_t rows_b, std::size_t d, double* out,
                              std::size_t out_stride, std::vector<double>& scratch) {
@@ -904,7 +597,10 @@ Bipartite_matching bipartite_matching_dissimilarity(const Descriptor_matrix& a,
   // Matches are computed by the thousand in a database scan: keep the buffers per thread.
   struct Buffers {
     std::vector<double> cost, transposed;
+    std::vector<std::int32_t> integer_cost;
+    internal::Quantized_cost_scratch quantized;
     internal::Assignment_workspace assignment;
+    internal::Integer_assignment_workspace integer_assignment;
   };
   thread_local Buffers buffers;
 
@@ -915,24 +611,53 @@ Bipartite_matching bipartite_matching_dissimilarity(const Descriptor_matrix& a,
   const std::size_t n = static_cast<std::size_t>(rows.rows());
   const std::size_t m = static_cast<std::size_t>(columns.rows());
   const std::size_t d = static_cast<std::size_t>(a.cols());
-  const std::size_t stride = internal::assignment_stride(m);
-  buffers.cost.resize(n * stride);
-  if (metric == Descriptor_metric::l1) {
-    if (!internal::l1_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
-                                  stride, buffers.transposed))
-      throw_not_finite("bipartite_matching_dissimilarity");
-  } else {
-    internal::chi_squared_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
-                                      stride, buffers.transposed);
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill(buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
-              buffers.cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * stride), infinity);
-
   std::vector<std::size_t> row_to_column(n);
   Bipartite_matching result;
-  result.dissimilarity = internal::solve_dense_assignment(
-      buffers.cost.data(), n, m, stride, row_to_column.data(), buffers.assignment);
+
+  // L1 on descriptors in [0, 1] (every PSSD): exact integer costs and the integer solver.
+  const std::size_t integer_stride = internal::integer_assignment_stride(m);
+  buffers.integer_cost.resize(n * integer_stride);
+  if (metric == Descriptor_metric::l1 &&
+      internal::quantized_l1_cost_matrix(rows.data(), n, columns.data(), m, d,
+                                         buffers.integer_cost.data(), integer_stride,
+                                         buffers.quantized)) {
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride + m),
+                buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * integer_stride),
+                internal::integer_padding_cost);
+    std::int64_t total = 0;
+    if (!internal::solve_integer_assignment(buffers.integer_cost.data(), n, m, integer_stride,
+                                            row_to_column.data(), buffers.integer_assignment,
+                                            &total)) {
+      // The same integer costs on the double solver: exact too, as all its sums are integers
+      // far below 2^53.
+      const std::size_t stride = internal::assignment_stride(m);
+      buffers.cost.assign(n * stride, infinity);
+      for (std::size_t i = 0; i < n; ++i)
+        std::copy(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride),
+                  buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride + m),
+                  buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride));
+      total = static_cast<std::int64_t>(internal::solve_dense_assignment(
+          buffers.cost.data(), n, m, stride, row_to_column.data(), buffers.assignment));
+    }
+    result.dissimilarity = static_cast<double>(total) * internal::descriptor_quantum;
+  } else {
+    const std::size_t stride = internal::assignment_stride(m);
+    buffers.cost.resize(n * stride);
+    if (metric == Descriptor_metric::l1) {
+      if (!internal::l1_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
+                                    stride, buffers.transposed))
+        throw_not_finite("bipartite_matching_dissimilarity");
+    } else {
+      internal::chi_squared_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
+                                        stride, buffers.transposed);
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill(buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
+                buffers.cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * stride), infinity);
+    result.dissimilarity = internal::solve_dense_assignment(
+        buffers.cost.data(), n, m, stride, row_to_column.data(), buffers.assignment);
+  }
   if (!swap) {
     result.correspondence = std::move(row_to_column);
   } else {

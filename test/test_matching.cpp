@@ -8,6 +8,8 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/fiedler_ordering.h>
+#include <isomatch/internal/l1_kernels.h>
+#include <isomatch/internal/linear_assignment.h>
 #include <isomatch/matching.h>
 
 #include <Eigen/Eigenvalues>
@@ -119,6 +121,26 @@ Cost_matrix random_costs(Eigen::Index n, Eigen::Index m, Cost_kind kind, std::mt
 
 bool integer_valued(const Cost_matrix& c) { return (c.array() == c.array().round()).all(); }
 
+// The integer costs that bipartite matching solves on descriptors in [0, 1], by plain loops:
+// sum_k |round(a_ik 2^20) - round(b_jk 2^20)|.
+Cost_matrix quantized_l1_costs(const Descriptor_matrix& a, const Descriptor_matrix& b) {
+  auto quantized = [](double x) { return std::nearbyint(std::ldexp(x, 20)); };
+  Cost_matrix c(a.rows(), b.rows());
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (Eigen::Index j = 0; j < b.rows(); ++j) {
+      double sum = 0.;
+      for (Eigen::Index k = 0; k < a.cols(); ++k) sum += std::abs(quantized(a(i, k)) - quantized(b(j, k)));
+      c(i, j) = sum;
+    }
+  return c;
+}
+
+// How far bipartite matching's optimum on rounded descriptors can be from the real-valued one:
+// each entry moves by at most 2^-21, each cost by d 2^-20, the optimum by min(r1, r2) d 2^-20.
+double quantization_bound(const Descriptor_matrix& a, const Descriptor_matrix& b) {
+  return static_cast<double>(std::min(a.rows(), b.rows()) * a.cols()) * std::ldexp(1., -20);
+}
+
 // Tolerance between two optimal costs: 1e-9 relative, plus the rounding of the reduced costs
 // (16 ulp of the largest entry per matched row) and the min-cost flow's grid step h, documented
 // as h < 2 (n + m + 2) range / 2^59.
@@ -161,7 +183,6 @@ BOOST_AUTO_TEST_CASE(dense_solver_matches_min_cost_flow_on_random_and_degenerate
     }
     if (flow.cost != 0.)
       worst_relative = std::max(worst_relative, std::abs(dense.cost - flow.cost) / std::abs(flow.cost));
-    ++instances;
   }
   BOOST_TEST_MESSAGE("dense vs min-cost flow: " << instances << " instances, largest relative "
                                                 << "difference " << worst_relative);
@@ -185,8 +206,11 @@ BOOST_AUTO_TEST_CASE(dense_solver_matches_min_cost_flow_on_larger_descriptor_cos
     const Linear_assignment flow = solve_linear_assignment_min_cost_flow(cost);
     check_assignment(cost, dense);
     BOOST_TEST(std::abs(dense.cost - flow.cost) <= 1e-9 * flow.cost);
+    // Bipartite matching: the exact optimum of the rounded descriptors' costs, near the real one.
     const Bipartite_matching bgm = bipartite_matching_dissimilarity(a, b);
-    BOOST_TEST(std::abs(bgm.dissimilarity - flow.cost) <= 1e-9 * flow.cost);
+    const Linear_assignment rounded = solve_linear_assignment_min_cost_flow(quantized_l1_costs(a, b));
+    BOOST_TEST(bgm.dissimilarity == std::ldexp(rounded.cost, -20));
+    BOOST_TEST(std::abs(bgm.dissimilarity - flow.cost) <= quantization_bound(a, b));
   }
 }
 
@@ -272,6 +296,122 @@ BOOST_AUTO_TEST_CASE(assignment_is_deterministic_and_exact_on_ties) {
     BOOST_TEST(b.cost == 0.);
     const Linear_assignment again = solve_linear_assignment(binary);
     BOOST_TEST(again.row_to_column == b.row_to_column);
+  }
+}
+
+// The integer solver behind bipartite matching is the double solver's driver on other vector
+// kernels: both must reach the same optimum, exactly, on integer costs of every kind.
+BOOST_AUTO_TEST_CASE(integer_solver_matches_the_double_solver_exactly) {
+  std::mt19937_64 rng(271828);
+  internal::Integer_assignment_workspace integer_workspace;
+  internal::Assignment_workspace double_workspace;
+  int gave_up = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const std::size_t n = 1 + static_cast<std::size_t>(trial % 37) * (trial % 5 == 0 ? 4 : 1);
+    const std::size_t m = n + (trial % 7 == 0 ? static_cast<std::size_t>(trial % 11) : 0);
+    // Costs up to the largest accepted, few distinct values (ties), mostly zeros, or one value.
+    const std::int32_t top = trial % 4 == 0 ? internal::max_integer_assignment_cost
+                             : trial % 4 == 1 ? 3
+                                              : 1000;
+    std::uniform_int_distribution<std::int32_t> value(0, top);
+    std::uniform_real_distribution<double> uniform(0., 1.);
+    const std::size_t integer_stride = internal::integer_assignment_stride(m);
+    const std::size_t double_stride = internal::assignment_stride(m);
+    std::vector<std::int32_t> integer_cost(n * integer_stride, internal::integer_padding_cost);
+    std::vector<double> double_cost(n * double_stride, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < m; ++j) {
+        std::int32_t c = value(rng);
+        if (trial % 9 == 4) c = uniform(rng) < 0.8 ? 0 : c;
+        if (trial % 13 == 6) c = top;
+        integer_cost[i * integer_stride + j] = c;
+        double_cost[i * double_stride + j] = c;
+      }
+    std::vector<std::size_t> integer_assignment(n), double_assignment(n);
+    std::int64_t integer_total = -1;
+    BOOST_REQUIRE(internal::solve_integer_assignment(integer_cost.data(), n, m, integer_stride,
+                                                     integer_assignment.data(), integer_workspace,
+                                                     &integer_total));
+    const double double_total =
+        internal::solve_dense_assignment(double_cost.data(), n, m, double_stride,
+                                         double_assignment.data(), double_workspace);
+    BOOST_TEST(static_cast<double>(integer_total) == double_total);
+    // A valid injection whose entries add up to the total.
+    std::vector<char> used(m, 0);
+    std::int64_t sum = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      BOOST_REQUIRE_LT(integer_assignment[i], m);
+      BOOST_REQUIRE(!used[integer_assignment[i]]);
+      used[integer_assignment[i]] = 1;
+      sum += integer_cost[i * integer_stride + integer_assignment[i]];
+    }
+    BOOST_TEST(sum == integer_total);
+    // With a floor of 0 on the duals the solver gives up on some instances (the caller then
+    // solves on doubles); when it does not, its result is the same.
+    std::int64_t guarded_total = -1;
+    if (internal::solve_integer_assignment(integer_cost.data(), n, m, integer_stride,
+                                           integer_assignment.data(), integer_workspace,
+                                           &guarded_total, 0))
+      BOOST_TEST(guarded_total == integer_total);
+    else
+      ++gave_up;
+  }
+  BOOST_TEST(gave_up > 0);
+}
+
+BOOST_AUTO_TEST_CASE(quantized_cost_matrix_is_the_exact_distance_of_the_rounded_descriptors) {
+  std::mt19937_64 rng(31);
+  for (Eigen::Index r : {1, 7, 16, 33, 100}) {
+    Descriptor_matrix a = random_descriptors(r, 20, rng), b = random_descriptors(r + 3, 20, rng);
+    a(0, 0) = 0.;  // the ends of [0, 1], and a value halfway between two multiples of 2^-20
+    a(0, 1) = 1.;
+    b(0, 2) = std::ldexp(3., -21);
+    const std::size_t stride = internal::integer_assignment_stride(static_cast<std::size_t>(b.rows()));
+    std::vector<std::int32_t> out(static_cast<std::size_t>(r) * stride, -1);
+    internal::Quantized_cost_scratch scratch;
+    BOOST_REQUIRE(internal::quantized_l1_cost_matrix(a.data(), static_cast<std::size_t>(r), b.data(),
+                                                     static_cast<std::size_t>(b.rows()), 24,
+                                                     out.data(), stride, scratch));
+    const Cost_matrix expected = quantized_l1_costs(a, b);
+    const Cost_matrix real = l1_cost_matrix(a, b);
+    for (Eigen::Index i = 0; i < r; ++i)
+      for (Eigen::Index j = 0; j < b.rows(); ++j) {
+        const std::int32_t c = out[static_cast<std::size_t>(i) * stride + static_cast<std::size_t>(j)];
+        BOOST_TEST(c == expected(i, j));
+        BOOST_TEST(std::abs(std::ldexp(c, -20) - real(i, j)) <= 24. * std::ldexp(1., -20));
+      }
+  }
+}
+
+// Descriptors the integer path cannot take (outside [0, 1], or row sums too large for 32-bit
+// costs) are matched on the real-valued costs with the double solver instead.
+BOOST_AUTO_TEST_CASE(bipartite_matching_outside_the_integer_range_uses_real_costs) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> uniform(0., 1.);
+  internal::Quantized_cost_scratch scratch;
+  std::vector<std::int32_t> out(64 * 64);
+  Descriptor_matrix negative = random_descriptors(20, 20, rng), other = random_descriptors(20, 20, rng);
+  negative(3, 21) = -0.5;
+  Descriptor_matrix above_one = other;
+  above_one(7, 2) = 1.5;
+  // Row sums near 100: two of them exceed 2^27 units of 2^-20.
+  Descriptor_matrix wide(20, 200), wide_other(20, 200);
+  for (Eigen::Index i = 0; i < wide.size(); ++i) {
+    wide.data()[i] = uniform(rng);
+    wide_other.data()[i] = uniform(rng);
+  }
+  const std::pair<Descriptor_matrix, Descriptor_matrix> cases[] = {
+      {negative, other}, {other, above_one}, {wide, wide_other}};
+  for (const auto& [a, b] : cases) {
+    BOOST_TEST(!internal::quantized_l1_cost_matrix(a.data(), 20, b.data(), 20,
+                                                   static_cast<std::size_t>(a.cols()), out.data(),
+                                                   24, scratch));
+    const Cost_matrix cost = l1_cost_matrix(a, b);
+    const double optimum = solve_linear_assignment_min_cost_flow(cost).cost;
+    const Bipartite_matching m = bipartite_matching_dissimilarity(a, b);
+    BOOST_TEST(std::abs(m.dissimilarity - optimum) <= 1e-9 * optimum);
+    Linear_assignment as_assignment{m.dissimilarity, m.correspondence};
+    check_assignment(cost, as_assignment, 1e-13 * optimum);
   }
 }
 
@@ -391,18 +531,29 @@ BOOST_AUTO_TEST_CASE(bipartite_matching_is_symmetric) {
     for (Descriptor_metric metric : {Descriptor_metric::l1, Descriptor_metric::chi_squared}) {
       const Bipartite_matching ab = bipartite_matching_dissimilarity(a, b, metric);
       const Bipartite_matching ba = bipartite_matching_dissimilarity(b, a, metric);
-      // Same optimum; the sums run over the same edges or equally cheap ones, in other orders.
-      BOOST_TEST(std::abs(ab.dissimilarity - ba.dissimilarity) <= 1e-12 * ab.dissimilarity);
-      // min(r1, r2) pairs, to distinct rows, whose weights add up to the dissimilarity (summed
-      // over the smaller set, so in another order when r1 > r2).
-      const Cost_matrix cost = metric == Descriptor_metric::l1 ? l1_cost_matrix(a, b)
-                                                               : chi_squared_cost_matrix(a, b);
+      // min(r1, r2) pairs, to distinct rows, whose weights add up to the dissimilarity, and the
+      // optimum of Boost.Graph's solver.
       Linear_assignment as_assignment;
       as_assignment.row_to_column = ab.correspondence;
-      as_assignment.cost = ab.dissimilarity;
-      check_assignment(cost, as_assignment, 1e-13 * ab.dissimilarity);
-      BOOST_TEST(std::abs(ab.dissimilarity - solve_linear_assignment_min_cost_flow(cost).cost) <=
-                 1e-9 * ab.dissimilarity);
+      if (metric == Descriptor_metric::l1) {
+        // Integer costs (in units of 2^-20): exact, so exactly symmetric too.
+        BOOST_TEST(ab.dissimilarity == ba.dissimilarity);
+        const Cost_matrix cost = quantized_l1_costs(a, b);
+        as_assignment.cost = std::ldexp(ab.dissimilarity, 20);
+        check_assignment(cost, as_assignment);
+        BOOST_TEST(as_assignment.cost == solve_linear_assignment_min_cost_flow(cost).cost);
+        BOOST_TEST(std::abs(ab.dissimilarity - solve_linear_assignment_min_cost_flow(l1_cost_matrix(a, b)).cost) <=
+                   quantization_bound(a, b));
+      } else {
+        // Same optimum; the sums run over the same edges or equally cheap ones, in other orders
+        // (summed over the smaller set, so in another order when r1 > r2).
+        BOOST_TEST(std::abs(ab.dissimilarity - ba.dissimilarity) <= 1e-12 * ab.dissimilarity);
+        const Cost_matrix cost = chi_squared_cost_matrix(a, b);
+        as_assignment.cost = ab.dissimilarity;
+        check_assignment(cost, as_assignment, 1e-13 * ab.dissimilarity);
+        BOOST_TEST(std::abs(ab.dissimilarity - solve_linear_assignment_min_cost_flow(cost).cost) <=
+                   1e-9 * ab.dissimilarity);
+      }
     }
   }
 }

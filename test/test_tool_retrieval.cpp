@@ -267,7 +267,10 @@ BOOST_AUTO_TEST_CASE(match_json_and_correspondence) {
     ++rows;
   }
   BOOST_TEST(rows == a.number_of_references());
-  BOOST_TEST(sum == delta, boost::test_tools::tolerance(1e-12));
+  // Each row's cost is the real L1 distance of the pair; delta* is the optimum of the descriptors
+  // rounded to multiples of 2^-20, so the sum is within r d 2^-20 of it.
+  const double rounding = static_cast<double>(rows * a.pssd.cols()) * std::ldexp(1., -20);
+  BOOST_TEST(std::abs(sum - delta) <= rounding);
 
   // Symmetric; FV names its method.
   const Result reverse = w.run("match " + isod(db, "torus") + " " + isod(db, "sphere") + " --json");

@@ -22,6 +22,24 @@ bool l1_cost_matrix(const double* a, std::size_t rows_a, const double* b, std::s
                     std::size_t d, double* out, std::size_t out_stride,
                     std::vector<double>& scratch);
 
+/// Fixed point of the integer bipartite matching: descriptor entries in [0, 1] rounded to
+/// multiples of 2^-20 (to nearest, ties to even).
+constexpr double descriptor_quantum = 1. / 1048576.;
+
+/// Scratch memory of quantized_l1_cost_matrix().
+struct Quantized_cost_scratch {
+  std::vector<std::int32_t> a, b, transposed_b, sum_a, sum_b;
+};
+
+/// out[i * out_stride + j] = sum_k |qa_ik - qb_jk| for j < rows_b, qx = x / descriptor_quantum
+/// rounded: the exact L1 distances of the rounded descriptors, in units of descriptor_quantum
+/// (each within d * descriptor_quantum / 2 of the real-valued distance).
+/// @return false, `out` then meaningless, if an entry is outside [0, 1] or NaN, or if a cost could
+///         exceed max_integer_assignment_cost (the largest row sums of a and b add up to more)
+bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double* b,
+                              std::size_t rows_b, std::size_t d, std::int32_t* out,
+                              std::size_t out_stride, Quantized_cost_scratch& scratch);
+
 /// out[i * out_stride + j] = 1/2 sum_k (a_ik - b_jk)^2 / (a_ik + b_jk), terms with
 /// a_ik + b_jk = 0 skipped, k in increasing order, for j < rows_b. @pre entries >= 0
 void chi_squared_cost_matrix(const double* a, std::size_t rows_a, const double* b,
