@@ -327,63 +327,95 @@ bool l1_cost_matrix(const double* a, std::size_t rows_a, const double* b, std::s
 namespace {
 
 // x / descriptor_quantum rounded to nearest into out; false if an entry is outside [0, 1] or NaN.
-bool quantize(const double* x, std::size_t count, std::int32_t* out) {
-  std::size_t k = 0;
-  bool in_range = true;
-#if defined(__AVX2__)
-  const __m256d scale = _mm256_set1_pd(1. / descriptor_quantum);
-  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.);
-  __m256d outside = _mm256_setzero_pd();
-  for (; k + 4 <= count; k += 4) {
-    const __m256d value = _mm256_loadu_pd(x + k);
-    // Unordered comparisons: a NaN is outside too.
-    outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, zero, _CMP_NGE_UQ));
-    outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, one, _CMP_NLE_UQ));
-    // Converts with the current rounding mode, to nearest by default, as nearbyint below.
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k),
-                     _mm256_cvtpd_epi32(_mm256_mul_pd(value, scale)));
-  }
-  in_range = _mm256_movemask_pd(outside) == 0;
-#endif
-  for (; k < count; ++k) {
-    const double value = x[k];
-    if (!(value >= 0. && value <= 1.)) return false;
-    out[k] = static_cast<std::int32_t>(std::nearbyint(value / descriptor_quantum));
-  }
-  return in_range;
+std::int32_t quantized(double value) {
+  return static_cast<std::int32_t>(std::nearbyint(value / descriptor_quantum));
 }
+
+bool in_unit_interval(double value) { return value >= 0. && value <= 1.; }
+
+// Row sums in 64 bits, stored clamped to 32 bits; returns the largest.
+std::int64_t row_sums(const std::int32_t* q, std::size_t rows, std::size_t d, std::size_t row_step,
+                      std::size_t element_step, std::vector<std::int32_t>& sums) {
+  std::int64_t largest = 0;
+  sums.assign(rows, 0);
+  for (std::size_t i = 0; i < rows; ++i) {
+    std::int64_t sum = 0;
+    for (std::size_t k = 0; k < d; ++k) sum += q[i * row_step + k * element_step];
+    largest = std::max(largest, sum);
+    sums[i] = static_cast<std::int32_t>(std::min<std::int64_t>(sum, max_integer_assignment_cost));
+  }
+  return largest;
+}
+
+#if defined(__AVX2__)
+
+// Quantizes 4 values; `outside` collects the lanes outside [0, 1] or NaN (unordered
+// comparisons). The conversion rounds with the current rounding mode, to nearest by default, as
+// nearbyint in quantized().
+inline __m128i quantize4(__m256d value, __m256d& outside) {
+  outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, _mm256_setzero_pd(), _CMP_NGE_UQ));
+  outside = _mm256_or_pd(outside, _mm256_cmp_pd(value, _mm256_set1_pd(1.), _CMP_NLE_UQ));
+  return _mm256_cvtpd_epi32(_mm256_mul_pd(value, _mm256_set1_pd(1. / descriptor_quantum)));
+}
+
+#endif
 
 }  // namespace
 
 bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double* b,
                               std::size_t rows_b, std::size_t d, std::int32_t* out,
                               std::size_t out_stride, Quantized_cost_scratch& s) {
+  // b is quantized into its transpose, d x stride (stride = rows_b rounded up to 16, padding
+  // zero), so that the kernel reads 16 consecutive columns of the cost matrix per component.
+  const std::size_t stride = round_up(rows_b, 16);
   s.a.resize(rows_a * d);
-  s.b.resize(rows_b * d);
-  if (!quantize(a, rows_a * d, s.a.data()) || !quantize(b, rows_b * d, s.b.data())) return false;
-  // Row sums in 64 bits, checked before the 32-bit kernel: |qa - qb| = qa + qb - 2 min(qa, qb),
-  // and every partial sum of minima is at most the smaller row sum.
-  auto row_sums = [d](const std::vector<std::int32_t>& q, std::size_t rows, std::vector<std::int32_t>& sums) {
-    std::int64_t largest = 0;
-    sums.assign(rows, 0);
-    for (std::size_t i = 0; i < rows; ++i) {
-      std::int64_t sum = 0;
-      for (std::size_t k = 0; k < d; ++k) sum += q[i * d + k];
-      largest = std::max(largest, sum);
-      sums[i] = static_cast<std::int32_t>(std::min<std::int64_t>(sum, max_integer_assignment_cost));
+  s.transposed_b.assign(d * stride, 0);
+  std::int32_t* bt = s.transposed_b.data();
+  bool in_range = true;
+  std::size_t k0 = 0, j0 = 0;  // the scalar loops below finish what the vector loops leave
+#if defined(__AVX2__)
+  __m256d outside = _mm256_setzero_pd();
+  for (; k0 + 4 <= rows_a * d; k0 += 4)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(s.a.data() + k0), quantize4(_mm256_loadu_pd(a + k0), outside));
+  // 4 x 4 blocks of b transposed in registers, then quantized 4 columns at a time.
+  for (; j0 + 4 <= rows_b; j0 += 4) {
+    std::size_t k = 0;
+    for (; k + 4 <= d; k += 4) {
+      const __m256d r0 = _mm256_loadu_pd(b + j0 * d + k), r1 = _mm256_loadu_pd(b + (j0 + 1) * d + k);
+      const __m256d r2 = _mm256_loadu_pd(b + (j0 + 2) * d + k), r3 = _mm256_loadu_pd(b + (j0 + 3) * d + k);
+      const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+      const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+      const __m256d columns[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                                  _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+      for (std::size_t c = 0; c < 4; ++c)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(bt + (k + c) * stride + j0), quantize4(columns[c], outside));
     }
-    return largest;
-  };
-  if (row_sums(s.a, rows_a, s.sum_a) + row_sums(s.b, rows_b, s.sum_b) > max_integer_assignment_cost)
+    for (; k < d; ++k)
+      for (std::size_t j = j0; j < j0 + 4; ++j) {
+        in_range &= in_unit_interval(b[j * d + k]);
+        bt[k * stride + j] = quantized(b[j * d + k]);
+      }
+  }
+  in_range &= _mm256_movemask_pd(outside) == 0;
+#endif
+  for (; k0 < rows_a * d; ++k0) {
+    in_range &= in_unit_interval(a[k0]);
+    s.a[k0] = quantized(a[k0]);
+  }
+  for (std::size_t j = j0; j < rows_b; ++j)
+    for (std::size_t k = 0; k < d; ++k) {
+      in_range &= in_unit_interval(b[j * d + k]);
+      bt[k * stride + j] = quantized(b[j * d + k]);
+    }
+  if (!in_range) return false;
+  // Checked before the 32-bit kernel: |qa - qb| = qa + qb - 2 min(qa, qb), and every partial sum
+  // of minima is at most the smaller row sum.
+  if (row_sums(s.a.data(), rows_a, d, d, 1, s.sum_a) + row_sums(bt, rows_b, d, 1, stride, s.sum_b) >
+      max_integer_assignment_cost)
     return false;
 #if defined(__AVX2__)
-  // b transposed to d x stride, 16 columns per block as in l1_cost_matrix(), here 8 int32 per
-  // vector: four rows of a against 16 columns keep 8 accumulators in registers over the d
+  // Four rows of a against 16 columns: 8 accumulators of 8 int32 stay in registers over the d
   // components, and each pair of loaded column vectors serves the four rows.
-  const std::size_t stride = round_up(rows_b, 16);
-  s.transposed_b.assign(d * stride, 0);
-  for (std::size_t j = 0; j < rows_b; ++j)
-    for (std::size_t k = 0; k < d; ++k) s.transposed_b[k * stride + j] = s.b[j * d + k];
   s.sum_b.resize(stride, 0);
   auto load = [](const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
   for (std::size_t i = 0; i < rows_a; i += 4) {
@@ -392,7 +424,7 @@ bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double*
     for (std::size_t jb = 0; jb < rows_b; jb += 16) {
       __m256i minima[4][2];
       for (auto& m : minima) m[0] = m[1] = _mm256_setzero_si256();
-      const std::int32_t* column = s.transposed_b.data() + jb;
+      const std::int32_t* column = bt + jb;
       for (std::size_t k = 0; k < d; ++k, column += stride) {
         const __m256i b0 = load(column), b1 = load(column + 8);
         for (std::size_t t = 0; t < 4; ++t) {
@@ -402,15 +434,24 @@ bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double*
         }
       }
       const __m256i sum_b0 = load(s.sum_b.data() + jb), sum_b1 = load(s.sum_b.data() + jb + 8);
+      // The lanes of the block inside the matrix (a row's entries past rows_b may be the next
+      // row's, already written).
       const std::size_t count = std::min<std::size_t>(16, rows_b - jb);
+      const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m256i mask0 = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(count)), lane);
+      const __m256i mask1 = _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(count) - 8), lane);
       for (std::size_t t = 0; t < 4 && i + t < rows_a; ++t) {
         const __m256i sum_a = _mm256_set1_epi32(s.sum_a[i + t]);
-        alignas(32) std::int32_t block[16];
-        _mm256_store_si256(reinterpret_cast<__m256i*>(block),
-                           _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b0), _mm256_add_epi32(minima[t][0], minima[t][0])));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(block + 8),
-                           _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b1), _mm256_add_epi32(minima[t][1], minima[t][1])));
-        std::copy(block, block + count, out + (i + t) * out_stride + jb);
+        const __m256i c0 = _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b0), _mm256_add_epi32(minima[t][0], minima[t][0]));
+        const __m256i c1 = _mm256_sub_epi32(_mm256_add_epi32(sum_a, sum_b1), _mm256_add_epi32(minima[t][1], minima[t][1]));
+        std::int32_t* o = out + (i + t) * out_stride + jb;
+        if (count == 16) {
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(o), c0);
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + 8), c1);
+        } else {
+          _mm256_maskstore_epi32(o, mask0, c0);
+          if (count > 8) _mm256_maskstore_epi32(o + 8, mask1, c1);
+        }
       }
     }
   }
@@ -418,7 +459,7 @@ bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double*
   for (std::size_t i = 0; i < rows_a; ++i)
     for (std::size_t j = 0; j < rows_b; ++j) {
       std::int32_t minima = 0;
-      for (std::size_t k = 0; k < d; ++k) minima += std::min(s.a[i * d + k], s.b[j * d + k]);
+      for (std::size_t k = 0; k < d; ++k) minima += std::min(s.a[i * d + k], bt[k * stride + j]);
       out[i * out_stride + j] = s.sum_a[i] + s.sum_b[j] - 2 * minima;
     }
 #endif
