@@ -98,6 +98,19 @@ struct Two_smallest_lanes {
   }
 };
 
+// b where the lanes of `mask` (a 32-bit comparison) are set, else a. GCC turns a byte blend on
+// a comparison into an extra byte comparison; the float blend reads the lanes' sign bits.
+inline __m256i select(__m256i a, __m256i b, __m256i mask) {
+  return _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b),
+                                              _mm256_castsi256_ps(mask)));
+}
+
+inline __m256i load(const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+inline void store(std::int32_t* p, __m256i x) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), x); }
+inline __m256i swap_halves(__m256i x) { return _mm256_permute2x128_si256(x, x, 1); }
+inline __m256i swap_pairs(__m256i x) { return _mm256_shuffle_epi32(x, 0x4E); }
+inline __m256i swap_neighbours(__m256i x) { return _mm256_shuffle_epi32(x, 0xB1); }
+
 // The same on 8 int32 lanes.
 struct Integer_two_smallest_lanes {
   __m256i first = _mm256_set1_epi32(Value_traits<std::int32_t>::unreached), second = first;
@@ -105,9 +118,9 @@ struct Integer_two_smallest_lanes {
 
   void update(__m256i h, __m256i column) {
     const __m256i below_first = _mm256_cmpgt_epi32(first, h);
-    second = _mm256_blendv_epi8(_mm256_min_epi32(second, h), first, below_first);
-    first = _mm256_blendv_epi8(first, h, below_first);
-    first_column = _mm256_blendv_epi8(first_column, column, below_first);
+    second = select(_mm256_min_epi32(second, h), first, below_first);
+    first = select(first, h, below_first);
+    first_column = select(first_column, column, below_first);
   }
 
   void fold(__m256i other_first, __m256i other_first_column, __m256i other_second) {
@@ -131,12 +144,6 @@ struct Nearest_lanes {
 inline std::size_t first_lane_index(__m256d lanes) {
   return static_cast<std::size_t>(_mm_cvtsi128_si64(_mm256_castsi256_si128(_mm256_castpd_si256(lanes))));
 }
-
-inline __m256i load(const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
-inline void store(std::int32_t* p, __m256i x) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), x); }
-inline __m256i swap_halves(__m256i x) { return _mm256_permute2x128_si256(x, x, 1); }
-inline __m256i swap_pairs(__m256i x) { return _mm256_shuffle_epi32(x, 0x4E); }
-inline __m256i swap_neighbours(__m256i x) { return _mm256_shuffle_epi32(x, 0xB1); }
 
 // The smallest and second smallest of row[j] - v[j] over a padded row, at distinct columns (on
 // ties the first value met is kept first).
@@ -236,13 +243,13 @@ Nearest_column<std::int32_t> relax_and_find_nearest(const std::int32_t* row, con
                                                     std::int32_t row_index) {
   const __m256i shift = _mm256_set1_epi32(offset), source = _mm256_set1_epi32(row_index);
   __m256i even = _mm256_set1_epi32(-1), odd = even;
+  // A signed minimum relaxes a key and leaves a scanned one (the most negative) as it is.
   auto relax = [&](std::size_t j, __m256i& nearest) {
     const __m256i candidate = _mm256_add_epi32(shift, _mm256_sub_epi32(load(row + j), load(v + j)));
-    __m256i k = load(key + j);
-    const __m256i shorter = _mm256_cmpgt_epi32(k, candidate);
-    k = _mm256_blendv_epi8(k, candidate, shorter);
+    const __m256i old_key = load(key + j);
+    const __m256i k = _mm256_min_epi32(old_key, candidate);
     store(key + j, k);
-    store(predecessor + j, _mm256_blendv_epi8(load(predecessor + j), source, shorter));
+    store(predecessor + j, select(load(predecessor + j), source, _mm256_cmpgt_epi32(old_key, candidate)));
     nearest = _mm256_min_epu32(nearest, k);
   };
   std::size_t j = 0;
@@ -304,11 +311,11 @@ void column_minima(const std::int32_t* cost, std::size_t n, std::size_t stride, 
       const std::int32_t* row = cost + i * stride + j;
       const __m256i row_index = _mm256_set1_epi32(static_cast<std::int32_t>(i));
       const __m256i c0 = load(row);
-      r0 = _mm256_blendv_epi8(r0, row_index, _mm256_cmpgt_epi32(m0, c0));
+      r0 = select(r0, row_index, _mm256_cmpgt_epi32(m0, c0));
       m0 = _mm256_min_epi32(m0, c0);
       if (two) {
         const __m256i c1 = load(row + 8);
-        r1 = _mm256_blendv_epi8(r1, row_index, _mm256_cmpgt_epi32(m1, c1));
+        r1 = select(r1, row_index, _mm256_cmpgt_epi32(m1, c1));
         m1 = _mm256_min_epi32(m1, c1);
       }
     }
