@@ -333,16 +333,33 @@ std::int32_t quantized(double value) {
 
 bool in_unit_interval(double value) { return value >= 0. && value <= 1.; }
 
-// Row sums in 64 bits, stored clamped to 32 bits; returns the largest.
-std::int64_t row_sums(const std::int32_t* q, std::size_t rows, std::size_t d, std::size_t row_step,
-                      std::size_t element_step, std::vector<std::int32_t>& sums) {
+// Sums of the rows of a rows x d row-major matrix (columns of its d x stride transpose), in 64
+// bits, stored clamped to 32 bits; returns the largest. Contiguous inner loops, which GCC
+// vectorizes.
+std::int64_t row_sums(const std::int32_t* q, std::size_t rows, std::size_t d,
+                      std::vector<std::int32_t>& sums) {
   std::int64_t largest = 0;
   sums.assign(rows, 0);
   for (std::size_t i = 0; i < rows; ++i) {
     std::int64_t sum = 0;
-    for (std::size_t k = 0; k < d; ++k) sum += q[i * row_step + k * element_step];
+    for (std::size_t k = 0; k < d; ++k) sum += q[i * d + k];
     largest = std::max(largest, sum);
     sums[i] = static_cast<std::int32_t>(std::min<std::int64_t>(sum, max_integer_assignment_cost));
+  }
+  return largest;
+}
+
+std::int64_t column_sums(const std::int32_t* transposed, std::size_t rows, std::size_t d,
+                         std::size_t stride, std::vector<std::int64_t>& wide,
+                         std::vector<std::int32_t>& sums) {
+  wide.assign(rows, 0);
+  for (std::size_t k = 0; k < d; ++k)
+    for (std::size_t j = 0; j < rows; ++j) wide[j] += transposed[k * stride + j];
+  std::int64_t largest = 0;
+  sums.assign(rows, 0);
+  for (std::size_t j = 0; j < rows; ++j) {
+    largest = std::max(largest, wide[j]);
+    sums[j] = static_cast<std::int32_t>(std::min<std::int64_t>(wide[j], max_integer_assignment_cost));
   }
   return largest;
 }
@@ -410,7 +427,7 @@ bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double*
   if (!in_range) return false;
   // Checked before the 32-bit kernel: |qa - qb| = qa + qb - 2 min(qa, qb), and every partial sum
   // of minima is at most the smaller row sum.
-  if (row_sums(s.a.data(), rows_a, d, d, 1, s.sum_a) + row_sums(bt, rows_b, d, 1, stride, s.sum_b) >
+  if (row_sums(s.a.data(), rows_a, d, s.sum_a) + column_sums(bt, rows_b, d, stride, s.wide_sums, s.sum_b) >
       max_integer_assignment_cost)
     return false;
 #if defined(__AVX2__)
@@ -422,17 +439,26 @@ bool quantized_l1_cost_matrix(const double* a, std::size_t rows_a, const double*
     const std::int32_t* row[4];
     for (std::size_t t = 0; t < 4; ++t) row[t] = s.a.data() + std::min(i + t, rows_a - 1) * d;
     for (std::size_t jb = 0; jb < rows_b; jb += 16) {
-      __m256i minima[4][2];
-      for (auto& m : minima) m[0] = m[1] = _mm256_setzero_si256();
+      __m256i m00 = _mm256_setzero_si256(), m01 = m00, m10 = m00, m11 = m00;
+      __m256i m20 = m00, m21 = m00, m30 = m00, m31 = m00;
       const std::int32_t* column = bt + jb;
       for (std::size_t k = 0; k < d; ++k, column += stride) {
         const __m256i b0 = load(column), b1 = load(column + 8);
-        for (std::size_t t = 0; t < 4; ++t) {
-          const __m256i x = _mm256_set1_epi32(row[t][k]);
-          minima[t][0] = _mm256_add_epi32(minima[t][0], _mm256_min_epi32(x, b0));
-          minima[t][1] = _mm256_add_epi32(minima[t][1], _mm256_min_epi32(x, b1));
-        }
+        const __m256i x0 = _mm256_set1_epi32(row[0][k]), x1 = _mm256_set1_epi32(row[1][k]);
+        const __m256i x2 = _mm256_set1_epi32(row[2][k]), x3 = _mm256_set1_epi32(row[3][k]);
+        m00 = _mm256_add_epi32(_mm256_min_epi32(x0, b0), m00);
+        m01 = _mm256_add_epi32(_mm256_min_epi32(x0, b1), m01);
+        m10 = _mm256_add_epi32(_mm256_min_epi32(x1, b0), m10);
+        m11 = _mm256_add_epi32(_mm256_min_epi32(x1, b1), m11);
+        m20 = _mm256_add_epi32(_mm256_min_epi32(x2, b0), m20);
+        m21 = _mm256_add_epi32(_mm256_min_epi32(x2, b1), m21);
+        m30 = _mm256_add_epi32(_mm256_min_epi32(x3, b0), m30);
+        m31 = _mm256_add_epi32(_mm256_min_epi32(x3, b1), m31);
+        // Without this (empty) statement GCC 12 computes each sum into a temporary and copies
+        // all eight back once per iteration, 30% more instructions in the loop.
+        asm("" : "+x"(m00), "+x"(m01), "+x"(m10), "+x"(m11), "+x"(m20), "+x"(m21), "+x"(m30), "+x"(m31));
       }
+      const __m256i minima[4][2] = {{m00, m01}, {m10, m11}, {m20, m21}, {m30, m31}};
       const __m256i sum_b0 = load(s.sum_b.data() + jb), sum_b1 = load(s.sum_b.data() + jb + 8);
       // The lanes of the block inside the matrix (a row's entries past rows_b may be the next
       // row's, already written).

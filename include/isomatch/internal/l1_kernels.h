@@ -29,6 +29,7 @@ constexpr double descriptor_quantum = 1. / 1048576.;
 /// Scratch memory of quantized_l1_cost_matrix().
 struct Quantized_cost_scratch {
   std::vector<std::int32_t> a, transposed_b, sum_a, sum_b;
+  std::vector<std::int64_t> wide_sums;
 };
 
 /// out[i * out_stride + j] = sum_k |qa_ik - qb_jk| for j < rows_b, qx = x / descriptor_quantum
