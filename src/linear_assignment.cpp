@@ -262,11 +262,22 @@ Nearest_column<std::int32_t> relax_and_find_nearest(const std::int32_t* row, con
   even = _mm256_min_epu32(even, swap_halves(even));
   even = _mm256_min_epu32(even, swap_pairs(even));
   even = _mm256_min_epu32(even, swap_neighbours(even));
-  for (j = 0;; j += 8) {
-    const int equal = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(load(key + j), even)));
-    if (equal != 0)
+  // The first column at that distance: the equality masks of 128 columns at a time as two
+  // 64-bit words, without a branch per vector (whose exit would be mispredicted).
+  for (std::size_t chunk = 0;; chunk += 128) {
+    std::uint64_t low = 0, high = 0;
+    const std::size_t end = std::min(stride, chunk + 128);
+    for (j = chunk; j < end; j += 8) {
+      const std::uint64_t equal = static_cast<unsigned>(
+          _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(load(key + j), even))));
+      if (j - chunk < 64)
+        low |= equal << (j - chunk);
+      else
+        high |= equal << (j - chunk - 64);
+    }
+    if ((low | high) != 0)
       return {_mm256_cvtsi256_si32(even),
-              j + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(equal)))};
+              chunk + static_cast<std::size_t>(low != 0 ? __builtin_ctzll(low) : 64 + __builtin_ctzll(high))};
   }
 }
 
