@@ -236,7 +236,7 @@ Nearest_column<double> relax_and_find_nearest(const double* row, const double* v
 }
 
 // The integer step keeps only the per-lane minimum (an unsigned minimum, which puts scanned
-// keys last), then finds its first column in a second, early-ending pass.
+// keys last), then finds its first column in a second pass.
 Nearest_column<std::int32_t> relax_and_find_nearest(const std::int32_t* row, const std::int32_t* v,
                                                     std::int32_t* key, std::int32_t* predecessor,
                                                     std::size_t stride, std::int32_t offset,
