@@ -50,8 +50,9 @@ struct Value_traits<double> {
   static constexpr double unreached = std::numeric_limits<double>::infinity();
   // A NaN key is never relaxed (no comparison with it is true) and never the nearest.
   static constexpr double scanned = std::numeric_limits<double>::quiet_NaN();
-  static constexpr double farthest = std::numeric_limits<double>::infinity();
+  // The scalar kernels' order of keys, and a key beyond all others.
   static bool nearer(double a, double b) { return a < b; }
+  static double farthest() { return std::numeric_limits<double>::infinity(); }
 };
 
 template <>
@@ -60,10 +61,10 @@ struct Value_traits<std::int32_t> {
   // Keys are >= 0 (see the invariant above): the most negative key is never relaxed
   // (candidate < key is false), and compared unsigned it is above every real key.
   static constexpr std::int32_t scanned = std::numeric_limits<std::int32_t>::min();
-  static constexpr std::int32_t farthest = scanned;
   static bool nearer(std::int32_t a, std::int32_t b) {
     return static_cast<std::uint32_t>(a) < static_cast<std::uint32_t>(b);
   }
+  static std::int32_t farthest() { return scanned; }
 };
 
 template <class Index>
@@ -361,7 +362,7 @@ template <class Value, class Index>
 Nearest_column<Value> relax_and_find_nearest(const Value* row, const Value* v, Value* key,
                                              Index* predecessor, std::size_t stride, Value offset,
                                              Index row_index) {
-  Nearest_column<Value> nearest{Value_traits<Value>::farthest, 0};
+  Nearest_column<Value> nearest{Value_traits<Value>::farthest(), 0};
   for (std::size_t j = 0; j < stride; ++j) {
     const Value candidate = offset + (row[j] - v[j]);
     if (candidate < key[j]) {

@@ -326,12 +326,13 @@ bool l1_cost_matrix(const double* a, std::size_t rows_a, const double* b, std::s
 
 namespace {
 
-// x / descriptor_quantum rounded to nearest into out; false if an entry is outside [0, 1] or NaN.
-std::int32_t quantized(double value) {
-  return static_cast<std::int32_t>(std::nearbyint(value / descriptor_quantum));
-}
-
 bool in_unit_interval(double value) { return value >= 0. && value <= 1.; }
+
+// value / descriptor_quantum rounded to nearest; 0 for a value outside [0, 1] or NaN (which the
+// caller rejects), whose conversion to int would be undefined.
+std::int32_t quantized(double value) {
+  return in_unit_interval(value) ? static_cast<std::int32_t>(std::nearbyint(value / descriptor_quantum)) : 0;
+}
 
 // Sums of the rows of a rows x d row-major matrix (columns of its d x stride transpose), in 64
 // bits, stored clamped to 32 bits; returns the largest. Contiguous inner loops, which GCC
