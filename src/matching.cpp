@@ -1,5 +1,6 @@
-// Matching stage (paper Sect. 4.2): linear assignment solvers, descriptor cost matrices,
-// bipartite graph matching, Fiedler-vector features and database scans.
+// Matching stage (paper Sect. 4.2): the linear assignment entry points (the solvers themselves are
+// in linear_assignment.cpp), descriptor cost matrices (real-valued and quantized), bipartite
+// graph matching, Fiedler-vector features and database scans.
 #include <isomatch/matching.h>
 
 #include <isomatch/exceptions.h>
