@@ -78,33 +78,18 @@ constexpr Index padding_slot = std::numeric_limits<Index>::max();
 
 #if defined(__AVX2__)
 
-// Per-lane two smallest values, and the column of the smallest (as int64 bit patterns in double
-// lanes). The kernels keep two of these so that two dependency chains of compare-and-blend run
-// in parallel.
-struct Two_smallest_lanes {
-  __m256d first = _mm256_set1_pd(std::numeric_limits<double>::infinity()), second = first;
-  __m256d first_column = _mm256_setzero_pd();
-
-  void update(__m256d h, __m256d column) {
-    const __m256d below_first = _mm256_cmp_pd(h, first, _CMP_LT_OQ);
-    second = _mm256_blendv_pd(_mm256_min_pd(second, h), first, below_first);
-    first = _mm256_blendv_pd(first, h, below_first);
-    first_column = _mm256_blendv_pd(first_column, column, below_first);
-  }
-
-  // Inserts another set's lanes, which hold other columns.
-  void fold(__m256d other_first, __m256d other_first_column, __m256d other_second) {
-    update(other_first, other_first_column);
-    second = _mm256_min_pd(second, other_second);
-  }
-};
-
 // b where the lanes of `mask` (a 32-bit comparison) are set, else a. GCC turns a byte blend on
 // a comparison into an extra byte comparison; the float blend reads the lanes' sign bits.
 inline __m256i select(__m256i a, __m256i b, __m256i mask) {
   return _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b),
                                               _mm256_castsi256_ps(mask)));
 }
+inline __m256d select(__m256d a, __m256d b, __m256d mask) { return _mm256_blendv_pd(a, b, mask); }
+
+inline __m256i lanes_below(__m256i a, __m256i b) { return _mm256_cmpgt_epi32(b, a); }
+inline __m256d lanes_below(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+inline __m256i lanes_min(__m256i a, __m256i b) { return _mm256_min_epi32(a, b); }
+inline __m256d lanes_min(__m256d a, __m256d b) { return _mm256_min_pd(a, b); }
 
 inline __m256i load(const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
 inline void store(std::int32_t* p, __m256i x) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), x); }
@@ -112,21 +97,39 @@ inline __m256i swap_halves(__m256i x) { return _mm256_permute2x128_si256(x, x, 1
 inline __m256i swap_pairs(__m256i x) { return _mm256_shuffle_epi32(x, 0x4E); }
 inline __m256i swap_neighbours(__m256i x) { return _mm256_shuffle_epi32(x, 0xB1); }
 
-// The same on 8 int32 lanes.
-struct Integer_two_smallest_lanes {
-  __m256i first = _mm256_set1_epi32(Value_traits<std::int32_t>::unreached), second = first;
-  __m256i first_column = _mm256_setzero_si256();
+// The AVX2 vector of each value type (a template argument of its own would lose its attributes).
+template <class Value>
+struct Vector_of;
+template <>
+struct Vector_of<double> {
+  using type = __m256d;
+};
+template <>
+struct Vector_of<std::int32_t> {
+  using type = __m256i;
+};
 
-  void update(__m256i h, __m256i column) {
-    const __m256i below_first = _mm256_cmpgt_epi32(first, h);
-    second = select(_mm256_min_epi32(second, h), first, below_first);
+// Per-lane two smallest values, and the column of the smallest (for doubles as int64 bit
+// patterns in the lanes). The kernels keep two of these so that two dependency chains of
+// compare-and-blend run in parallel.
+template <class Value>
+struct Two_smallest_lanes {
+  using Lanes = typename Vector_of<Value>::type;
+  Lanes first, second, first_column;
+
+  explicit Two_smallest_lanes(Lanes unreached) : first(unreached), second(unreached), first_column() {}
+
+  void update(Lanes h, Lanes column) {
+    const Lanes below_first = lanes_below(h, first);
+    second = select(lanes_min(second, h), first, below_first);
     first = select(first, h, below_first);
     first_column = select(first_column, column, below_first);
   }
 
-  void fold(__m256i other_first, __m256i other_first_column, __m256i other_second) {
+  // Inserts another set's lanes, which hold other columns.
+  void fold(Lanes other_first, Lanes other_first_column, Lanes other_second) {
     update(other_first, other_first_column);
-    second = _mm256_min_epi32(second, other_second);
+    second = lanes_min(second, other_second);
   }
 };
 
@@ -149,7 +152,8 @@ inline std::size_t first_lane_index(__m256d lanes) {
 // The smallest and second smallest of row[j] - v[j] over a padded row, at distinct columns (on
 // ties the first value met is kept first).
 Two_smallest<double> two_smallest_reduced_costs(const double* row, const double* v, std::size_t stride) {
-  Two_smallest_lanes even, odd;
+  const __m256d unreached = _mm256_set1_pd(Value_traits<double>::unreached);
+  Two_smallest_lanes<double> even(unreached), odd(unreached);
   __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
   const __m256i four = _mm256_set1_epi64x(4);
   std::size_t j = 0;
@@ -179,7 +183,8 @@ Two_smallest<double> two_smallest_reduced_costs(const double* row, const double*
 
 Two_smallest<std::int32_t> two_smallest_reduced_costs(const std::int32_t* row, const std::int32_t* v,
                                                       std::size_t stride) {
-  Integer_two_smallest_lanes even, odd;
+  const __m256i unreached = _mm256_set1_epi32(Value_traits<std::int32_t>::unreached);
+  Two_smallest_lanes<std::int32_t> even(unreached), odd(unreached);
   __m256i index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i eight = _mm256_set1_epi32(8);
   std::size_t j = 0;
