@@ -654,6 +654,79 @@ Cost_matrix chi_squared_cost_matrix(const Descriptor_matrix& a, const Descriptor
 // Bipartite graph matching
 // =============================================================================================
 
+namespace {
+
+// Scratch memory of bipartite matching. Matches are computed by the thousand in a database
+// scan: one per thread.
+struct Matching_buffers {
+  std::vector<double> cost, transposed;
+  std::vector<std::int32_t> integer_cost;
+  internal::Quantized_cost_scratch quantized;
+  internal::Assignment_workspace assignment;
+  internal::Integer_assignment_workspace integer_assignment;
+};
+
+// delta* with L1 weights on exact integer costs (rows <= columns); false, with nothing done, if
+// an entry is outside [0, 1] or the costs do not fit in 32 bits.
+bool integer_l1_matching(const Descriptor_matrix& rows, const Descriptor_matrix& columns,
+                         std::size_t* row_to_column, Matching_buffers& buffers,
+                         double* dissimilarity) {
+  const std::size_t n = static_cast<std::size_t>(rows.rows());
+  const std::size_t m = static_cast<std::size_t>(columns.rows());
+  const std::size_t stride = internal::integer_assignment_stride(m);
+  buffers.integer_cost.resize(n * stride);
+  if (!internal::quantized_l1_cost_matrix(rows.data(), n, columns.data(), m,
+                                          static_cast<std::size_t>(rows.cols()),
+                                          buffers.integer_cost.data(), stride, buffers.quantized))
+    return false;
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
+              buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * stride),
+              internal::integer_padding_cost);
+  std::int64_t total = 0;
+  if (!internal::solve_integer_assignment(buffers.integer_cost.data(), n, m, stride, row_to_column,
+                                          buffers.integer_assignment, &total)) {
+    // The same integer costs on the double solver: exact too, as all its sums are integers far
+    // below 2^53.
+    const std::size_t double_stride = internal::assignment_stride(m);
+    buffers.cost.assign(n * double_stride, infinity);
+    for (std::size_t i = 0; i < n; ++i)
+      std::copy(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * stride),
+                buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
+                buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * double_stride));
+    total = static_cast<std::int64_t>(internal::solve_dense_assignment(
+        buffers.cost.data(), n, m, double_stride, row_to_column, buffers.assignment));
+  }
+  *dissimilarity = static_cast<double>(total) * internal::descriptor_quantum;
+  return true;
+}
+
+// delta* on real-valued costs (rows <= columns).
+double real_matching(const Descriptor_matrix& rows, const Descriptor_matrix& columns,
+                     Descriptor_metric metric, std::size_t* row_to_column,
+                     Matching_buffers& buffers) {
+  const std::size_t n = static_cast<std::size_t>(rows.rows());
+  const std::size_t m = static_cast<std::size_t>(columns.rows());
+  const std::size_t d = static_cast<std::size_t>(rows.cols());
+  const std::size_t stride = internal::assignment_stride(m);
+  buffers.cost.resize(n * stride);
+  if (metric == Descriptor_metric::l1) {
+    if (!internal::l1_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(), stride,
+                                  buffers.transposed))
+      throw_not_finite("bipartite_matching_dissimilarity");
+  } else {
+    internal::chi_squared_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
+                                      stride, buffers.transposed);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
+              buffers.cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * stride), infinity);
+  return internal::solve_dense_assignment(buffers.cost.data(), n, m, stride, row_to_column,
+                                          buffers.assignment);
+}
+
+}  // namespace
+
 Bipartite_matching bipartite_matching_dissimilarity(const Descriptor_matrix& a,
                                                     const Descriptor_matrix& b,
                                                     Descriptor_metric metric) {
@@ -662,71 +735,20 @@ Bipartite_matching bipartite_matching_dissimilarity(const Descriptor_matrix& a,
   require_same_length(a, b, "bipartite_matching_dissimilarity");
   if (metric == Descriptor_metric::chi_squared)
     require_histograms(a, b, "bipartite_matching_dissimilarity");
+  thread_local Matching_buffers buffers;
 
-  // Matches are computed by the thousand in a database scan: keep the buffers per thread.
-  struct Buffers {
-    std::vector<double> cost, transposed;
-    std::vector<std::int32_t> integer_cost;
-    internal::Quantized_cost_scratch quantized;
-    internal::Assignment_workspace assignment;
-    internal::Integer_assignment_workspace integer_assignment;
-  };
-  thread_local Buffers buffers;
-
-  // The smaller set indexes the rows, so that the solver always sees rows <= columns.
+  // The smaller set indexes the rows, so that the solvers always see rows <= columns.
   const bool swap = a.rows() > b.rows();
   const Descriptor_matrix& rows = swap ? b : a;
   const Descriptor_matrix& columns = swap ? a : b;
   const std::size_t n = static_cast<std::size_t>(rows.rows());
   const std::size_t m = static_cast<std::size_t>(columns.rows());
-  const std::size_t d = static_cast<std::size_t>(a.cols());
   std::vector<std::size_t> row_to_column(n);
   Bipartite_matching result;
-
-  // L1 on descriptors in [0, 1] (every PSSD): exact integer costs and the integer solver.
-  const std::size_t integer_stride = internal::integer_assignment_stride(m);
-  buffers.integer_cost.resize(n * integer_stride);
-  if (metric == Descriptor_metric::l1 &&
-      internal::quantized_l1_cost_matrix(rows.data(), n, columns.data(), m, d,
-                                         buffers.integer_cost.data(), integer_stride,
-                                         buffers.quantized)) {
-    for (std::size_t i = 0; i < n; ++i)
-      std::fill(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride + m),
-                buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * integer_stride),
-                internal::integer_padding_cost);
-    std::int64_t total = 0;
-    if (!internal::solve_integer_assignment(buffers.integer_cost.data(), n, m, integer_stride,
-                                            row_to_column.data(), buffers.integer_assignment,
-                                            &total)) {
-      // The same integer costs on the double solver: exact too, as all its sums are integers
-      // far below 2^53.
-      const std::size_t stride = internal::assignment_stride(m);
-      buffers.cost.assign(n * stride, infinity);
-      for (std::size_t i = 0; i < n; ++i)
-        std::copy(buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride),
-                  buffers.integer_cost.begin() + static_cast<std::ptrdiff_t>(i * integer_stride + m),
-                  buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride));
-      total = static_cast<std::int64_t>(internal::solve_dense_assignment(
-          buffers.cost.data(), n, m, stride, row_to_column.data(), buffers.assignment));
-    }
-    result.dissimilarity = static_cast<double>(total) * internal::descriptor_quantum;
-  } else {
-    const std::size_t stride = internal::assignment_stride(m);
-    buffers.cost.resize(n * stride);
-    if (metric == Descriptor_metric::l1) {
-      if (!internal::l1_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
-                                    stride, buffers.transposed))
-        throw_not_finite("bipartite_matching_dissimilarity");
-    } else {
-      internal::chi_squared_cost_matrix(rows.data(), n, columns.data(), m, d, buffers.cost.data(),
-                                        stride, buffers.transposed);
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      std::fill(buffers.cost.begin() + static_cast<std::ptrdiff_t>(i * stride + m),
-                buffers.cost.begin() + static_cast<std::ptrdiff_t>((i + 1) * stride), infinity);
-    result.dissimilarity = internal::solve_dense_assignment(
-        buffers.cost.data(), n, m, stride, row_to_column.data(), buffers.assignment);
-  }
+  // L1 on descriptors in [0, 1] (every PSSD) takes the exact integer path.
+  if (metric != Descriptor_metric::l1 ||
+      !integer_l1_matching(rows, columns, row_to_column.data(), buffers, &result.dissimilarity))
+    result.dissimilarity = real_matching(rows, columns, metric, row_to_column.data(), buffers);
   if (!swap) {
     result.correspondence = std::move(row_to_column);
   } else {
