@@ -26,6 +26,7 @@
 #include <iterator>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -154,7 +155,9 @@ Eigen::MatrixXd all_pairs(std::size_t n, unsigned jobs, const std::string& what,
 
 /// Median seconds per match on one core over all pairs i < j (an evenly spread 20,000 of them on
 /// larger data sets), timed in batches of 100 because a fast comparison is shorter than the
-/// clock's resolution: the median of the batches' means.
+/// clock's resolution: the median of the batches' means. The best of up to three passes over
+/// all the pairs (no further pass once they took a second), so that a burst of another process
+/// on the machine, which can slow a whole short pass, does not become the method's time.
 double seconds_per_match(std::size_t n, const Pair_function& delta) {
   const std::size_t all = n * (n - 1) / 2, wanted = std::min<std::size_t>(all, 20000);
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
@@ -163,15 +166,20 @@ double seconds_per_match(std::size_t n, const Pair_function& delta) {
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j, ++k)
       if (k * wanted / all != (k + 1) * wanted / all) pairs.emplace_back(i, j);
-  std::vector<double> batches;
   volatile double sink = 0;
-  for (std::size_t start = 0; start < pairs.size(); start += 100) {
-    const std::size_t end = std::min(pairs.size(), start + 100);
-    const Clock::time_point t = Clock::now();
-    for (std::size_t p = start; p < end; ++p) sink = sink + delta(pairs[p].first, pairs[p].second);
-    batches.push_back(seconds_since(t) / static_cast<double>(end - start));
+  double best = std::numeric_limits<double>::infinity();
+  const Clock::time_point begin = Clock::now();
+  for (int pass = 0; pass < 3 && (pass == 0 || seconds_since(begin) < 1.); ++pass) {
+    std::vector<double> batches;
+    for (std::size_t start = 0; start < pairs.size(); start += 100) {
+      const std::size_t end = std::min(pairs.size(), start + 100);
+      const Clock::time_point t = Clock::now();
+      for (std::size_t p = start; p < end; ++p) sink = sink + delta(pairs[p].first, pairs[p].second);
+      batches.push_back(seconds_since(t) / static_cast<double>(end - start));
+    }
+    best = std::min(best, median(batches));
   }
-  return median(batches);
+  return best;
 }
 
 /// FV's online use: one query scanned against a 10,000-shape database (the shapes' features
