@@ -97,16 +97,27 @@ inline __m256i swap_halves(__m256i x) { return _mm256_permute2x128_si256(x, x, 1
 inline __m256i swap_pairs(__m256i x) { return _mm256_shuffle_epi32(x, 0x4E); }
 inline __m256i swap_neighbours(__m256i x) { return _mm256_shuffle_epi32(x, 0xB1); }
 
-// The AVX2 vector of each value type (a template argument of its own would lose its attributes).
+// The AVX2 vector of each value type (a template argument of its own would lose its
+// attributes), its width, and its loads and stores of values and of column or row indices
+// (int64 bit patterns in the double lanes).
 template <class Value>
 struct Vector_of;
 template <>
 struct Vector_of<double> {
   using type = __m256d;
+  static constexpr std::size_t lanes = 4;
+  static type load(const double* p) { return _mm256_loadu_pd(p); }
+  static void store(double* p, type x) { _mm256_storeu_pd(p, x); }
+  static type index(std::size_t i) { return _mm256_castsi256_pd(_mm256_set1_epi64x(static_cast<std::int64_t>(i))); }
+  static void store(std::int64_t* p, type x) { _mm256_storeu_pd(reinterpret_cast<double*>(p), x); }
 };
 template <>
 struct Vector_of<std::int32_t> {
   using type = __m256i;
+  static constexpr std::size_t lanes = 8;
+  static type load(const std::int32_t* p) { return internal::load(p); }
+  static void store(std::int32_t* p, type x) { internal::store(p, x); }
+  static type index(std::size_t i) { return _mm256_set1_epi32(static_cast<std::int32_t>(i)); }
 };
 
 // Per-lane two smallest values, and the column of the smallest (for doubles as int64 bit
@@ -287,60 +298,36 @@ Nearest_column<std::int32_t> relax_and_find_nearest(const std::int32_t* row, con
   }
 }
 
-// v_j = min_i cost(i, j) and the first row attaining it, over padded rows.
-void column_minima(const double* cost, std::size_t n, std::size_t stride, double* minimum,
-                   std::int64_t* minimum_row) {
-  // Blocks of 8 columns down all rows, the running minima in registers.
-  for (std::size_t j = 0; j < stride; j += 8) {
-    const bool two = j + 4 < stride;
-    __m256d m0 = _mm256_loadu_pd(cost + j), m1 = two ? _mm256_loadu_pd(cost + j + 4) : m0;
-    __m256d r0 = _mm256_setzero_pd(), r1 = r0;
+// v_j = min_i cost(i, j) and the first row attaining it, over padded rows: blocks of two vectors
+// of columns down all rows, the running minima in registers.
+template <class Value, class Index>
+void column_minima(const Value* cost, std::size_t n, std::size_t stride, Value* minimum,
+                   Index* minimum_row) {
+  using Vector = Vector_of<Value>;
+  constexpr std::size_t lanes = Vector::lanes;
+  for (std::size_t j = 0; j < stride; j += 2 * lanes) {
+    const bool two = j + lanes < stride;
+    auto m0 = Vector::load(cost + j), m1 = two ? Vector::load(cost + j + lanes) : m0;
+    auto r0 = Vector::index(0), r1 = r0;
     for (std::size_t i = 1; i < n; ++i) {
-      const double* row = cost + i * stride + j;
-      const __m256d row_index = _mm256_castsi256_pd(_mm256_set1_epi64x(static_cast<std::int64_t>(i)));
-      const __m256d c0 = _mm256_loadu_pd(row);
-      const __m256d below0 = _mm256_cmp_pd(c0, m0, _CMP_LT_OQ);
-      m0 = _mm256_blendv_pd(m0, c0, below0);
-      r0 = _mm256_blendv_pd(r0, row_index, below0);
+      const Value* row = cost + i * stride + j;
+      const auto row_index = Vector::index(i);
+      const auto c0 = Vector::load(row);
+      const auto below0 = lanes_below(c0, m0);
+      m0 = select(m0, c0, below0);
+      r0 = select(r0, row_index, below0);
       if (two) {
-        const __m256d c1 = _mm256_loadu_pd(row + 4);
-        const __m256d below1 = _mm256_cmp_pd(c1, m1, _CMP_LT_OQ);
-        m1 = _mm256_blendv_pd(m1, c1, below1);
-        r1 = _mm256_blendv_pd(r1, row_index, below1);
+        const auto c1 = Vector::load(row + lanes);
+        const auto below1 = lanes_below(c1, m1);
+        m1 = select(m1, c1, below1);
+        r1 = select(r1, row_index, below1);
       }
     }
-    _mm256_storeu_pd(minimum + j, m0);
-    _mm256_storeu_pd(reinterpret_cast<double*>(minimum_row + j), r0);
+    Vector::store(minimum + j, m0);
+    Vector::store(minimum_row + j, r0);
     if (two) {
-      _mm256_storeu_pd(minimum + j + 4, m1);
-      _mm256_storeu_pd(reinterpret_cast<double*>(minimum_row + j + 4), r1);
-    }
-  }
-}
-
-void column_minima(const std::int32_t* cost, std::size_t n, std::size_t stride, std::int32_t* minimum,
-                   std::int32_t* minimum_row) {
-  for (std::size_t j = 0; j < stride; j += 16) {
-    const bool two = j + 8 < stride;
-    __m256i m0 = load(cost + j), m1 = two ? load(cost + j + 8) : m0;
-    __m256i r0 = _mm256_setzero_si256(), r1 = r0;
-    for (std::size_t i = 1; i < n; ++i) {
-      const std::int32_t* row = cost + i * stride + j;
-      const __m256i row_index = _mm256_set1_epi32(static_cast<std::int32_t>(i));
-      const __m256i c0 = load(row);
-      r0 = select(r0, row_index, _mm256_cmpgt_epi32(m0, c0));
-      m0 = _mm256_min_epi32(m0, c0);
-      if (two) {
-        const __m256i c1 = load(row + 8);
-        r1 = select(r1, row_index, _mm256_cmpgt_epi32(m1, c1));
-        m1 = _mm256_min_epi32(m1, c1);
-      }
-    }
-    store(minimum + j, m0);
-    store(minimum_row + j, r0);
-    if (two) {
-      store(minimum + j + 8, m1);
-      store(minimum_row + j + 8, r1);
+      Vector::store(minimum + j + lanes, m1);
+      Vector::store(minimum_row + j + lanes, r1);
     }
   }
 }
