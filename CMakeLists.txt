@@ -50,7 +50,7 @@ if(ISOMATCH_SANITIZE OR ISOMATCH_FUZZ)
   target_link_options(isomatch_options INTERFACE ${ISOMATCH_SANITIZER_FLAGS})
 endif()
 
-file(GLOB ISOMATCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+file(GLOB ISOMATCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
 add_library(isomatch STATIC ${ISOMATCH_SOURCES})
 target_include_directories(isomatch PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -7,8 +7,9 @@ endif()
 # libFuzzer's coverage feedback, only in the sources of the readers (with the CGAL readers and
 # the mesh validation they instantiate): the rest of the library, and the sanitizer test suite
 # linked to it, run without the cost of the instrumentation.
+file(GLOB ISOMATCH_READER_SOURCES ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
 set_source_files_properties(
-  ${PROJECT_SOURCE_DIR}/src/mesh_io.cpp ${PROJECT_SOURCE_DIR}/src/descriptors.cpp
+  ${PROJECT_SOURCE_DIR}/src/mesh_io.cpp ${ISOMATCH_READER_SOURCES} ${PROJECT_SOURCE_DIR}/src/descriptors.cpp
   ${PROJECT_SOURCE_DIR}/src/csv.cpp ${PROJECT_SOURCE_DIR}/src/retrieval_evaluation.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 

@@ -1,0 +1,38 @@
+// The readers behind read_polygon_soup, one per format in src/io/<format>_reader.cpp, each
+// parsing a file's whole (decompressed) content into a soup and throwing Input_error naming the
+// file; and what they share (src/io/reader_support.cpp). src/mesh_io.cpp picks the reader by
+// extension from its format table.
+#ifndef ISOMATCH_INTERNAL_MESH_READERS_H
+#define ISOMATCH_INTERNAL_MESH_READERS_H
+
+#include <isomatch/mesh_io.h>
+
+#include <string>
+#include <vector>
+
+namespace isomatch {
+namespace internal {
+
+Polygon_soup read_off(const std::string& path, const std::string& content);
+Polygon_soup read_ply(const std::string& path, const std::string& content);
+Polygon_soup read_obj(const std::string& path, const std::string& content);
+Polygon_soup read_stl(const std::string& path, const std::string& content);
+
+/// Whether `s` ends with the lower-case `suffix`, ignoring the case of `s` (MESH.OFF is an OFF file).
+bool ends_with(const std::string& s, const std::string& suffix);
+
+/// `path` without a trailing .xz or .gz.
+std::string strip_compression_suffix(const std::string& path);
+
+/// The whole (decompressed) content of a file. Compression is recognized by magic bytes, so a
+/// mislabelled file still reads, and a corrupted or truncated stream is an error, not garbage.
+std::string read_file_content(const std::string& path);
+
+/// The soup of CGAL's OBJ or STL reader, its indices checked against the points.
+Polygon_soup soup_from_cgal_reader(const std::string& path, const std::vector<Point_3>& points,
+                                   std::vector<std::vector<std::size_t>> polygons);
+
+}  // namespace internal
+}  // namespace isomatch
+
+#endif  // ISOMATCH_INTERNAL_MESH_READERS_H

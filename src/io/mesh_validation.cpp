@@ -1,0 +1,479 @@
+// From a polygon soup to a validated triangle Surface_mesh (see mesh_io.h): the checks and
+// lossless repairs, in the order mesh_from_polygon_soup applies them.
+#include <isomatch/mesh_io.h>
+
+#include <isomatch/internal/triangle_arrays.h>
+
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <sstream>
+
+namespace isomatch {
+namespace {
+
+double polygon_area(const Polygon_soup& soup, const std::vector<std::size_t>& polygon) {
+  // Newell's normal: its length is twice the area of a planar polygon.
+  double n[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const auto& a = soup.points[polygon[i]];
+    const auto& b = soup.points[polygon[(i + 1) % polygon.size()]];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
+void note(Mesh_report& report, std::size_t count, const std::string& what) {
+  if (count > 0) report.changes.push_back(std::to_string(count) + " " + what);
+}
+
+std::uint64_t edge_key(std::size_t a, std::size_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
+}
+
+std::string point_text(const std::array<double, 3>& p) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
+  return s.str();
+}
+
+
+using Triangle = std::array<std::uint32_t, 3>;
+
+std::string face_text(const Polygon_soup& soup, const Triangle& t) {
+  return point_text(soup.points[t[0]]) + ", " + point_text(soup.points[t[1]]) + ", " + point_text(soup.points[t[2]]);
+}
+
+double triangle_area(const Polygon_soup& soup, const Triangle& t) {
+  return polygon_area(soup, {t[0], t[1], t[2]});
+}
+
+/// Exact duplicates of a point are one vertex (STL files and some exporters repeat them).
+void merge_duplicate_points(Polygon_soup& soup, Mesh_report& report) {
+  std::vector<std::uint32_t> order(soup.points.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return soup.points[a] < soup.points[b] || (soup.points[a] == soup.points[b] && a < b);
+  });
+  std::vector<std::uint32_t> canonical(soup.points.size());
+  std::size_t merged = 0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const bool same = i > 0 && soup.points[order[i]] == soup.points[order[i - 1]];
+    canonical[order[i]] = same ? canonical[order[i - 1]] : order[i];
+    merged += same;
+  }
+  if (merged == 0) return;
+  for (auto& polygon : soup.polygons)
+    for (auto& index : polygon) index = canonical[index];
+  report.merged_duplicate_points = merged;
+  note(report, merged, "duplicated points merged");
+}
+
+/// Polygons with more than three corners are split by ear clipping in the plane of their Newell
+/// normal (quadrilaterals along the shorter diagonal); a corner used twice is a zero-area face.
+std::vector<Triangle> triangulate(const Polygon_soup& soup, const std::string& source, Mesh_report& report) {
+  std::vector<Triangle> triangles;
+  triangles.reserve(soup.polygons.size());
+  for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
+    const auto& polygon = soup.polygons[f];
+    std::vector<std::size_t> sorted = polygon;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+      throw Invalid_mesh_error(source + ": face " + std::to_string(f) +
+                               " is degenerate (zero area: it uses one vertex twice)");
+    auto corner = [&](std::size_t i) { return static_cast<std::uint32_t>(polygon[i % polygon.size()]); };
+    if (polygon.size() == 3) {
+      triangles.push_back({corner(0), corner(1), corner(2)});
+      continue;
+    }
+    ++report.triangulated_polygons;
+    double n[3] = {0, 0, 0};  // Newell's normal
+    for (std::size_t i = 0; i < polygon.size(); ++i) {
+      const auto& a = soup.points[corner(i)];
+      const auto& b = soup.points[corner(i + 1)];
+      n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+      n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+      n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    if (polygon.size() == 4) {
+      auto length2 = [&](std::size_t a, std::size_t b) {
+        double d = 0;
+        for (int c = 0; c < 3; ++c) d += std::pow(soup.points[a][c] - soup.points[b][c], 2);
+        return d;
+      };
+      // Whether triangle (a, b, c) of the quadrilateral turns like the polygon: false for the
+      // triangle on the wrong side of a diagonal that runs outside a non-convex quadrilateral.
+      auto turns_with_polygon = [&](std::size_t a, std::size_t b, std::size_t c) {
+        const auto &pa = soup.points[corner(a)], &pb = soup.points[corner(b)], &pc = soup.points[corner(c)];
+        const double u[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+        const double v[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+        return (u[1] * v[2] - u[2] * v[1]) * n[0] + (u[2] * v[0] - u[0] * v[2]) * n[1] +
+                   (u[0] * v[1] - u[1] * v[0]) * n[2] > 0;
+      };
+      // The shorter diagonal, unless it lies outside (then the other one is inside).
+      bool diagonal_02 = length2(polygon[0], polygon[2]) <= length2(polygon[1], polygon[3]);
+      if (diagonal_02 && !(turns_with_polygon(0, 1, 2) && turns_with_polygon(0, 2, 3))) diagonal_02 = false;
+      else if (!diagonal_02 && !(turns_with_polygon(1, 2, 3) && turns_with_polygon(1, 3, 0))) diagonal_02 = true;
+      if (diagonal_02) {
+        triangles.push_back({corner(0), corner(1), corner(2)});
+        triangles.push_back({corner(0), corner(2), corner(3)});
+      } else {
+        triangles.push_back({corner(1), corner(2), corner(3)});
+        triangles.push_back({corner(1), corner(3), corner(0)});
+      }
+      continue;
+    }
+    // Ear clipping in the projection that drops the Newell normal's largest axis.
+    const int drop = std::fabs(n[0]) > std::fabs(n[1]) ? (std::fabs(n[0]) > std::fabs(n[2]) ? 0 : 2)
+                                                        : (std::fabs(n[1]) > std::fabs(n[2]) ? 1 : 2);
+    const int u = (drop + 1) % 3, w = (drop + 2) % 3;
+    const double orientation = n[drop] >= 0 ? 1.0 : -1.0;
+    auto cross2 = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+      const auto &pa = soup.points[a], &pb = soup.points[b], &pc = soup.points[c];
+      return orientation * ((pb[u] - pa[u]) * (pc[w] - pa[w]) - (pb[w] - pa[w]) * (pc[u] - pa[u]));
+    };
+    std::vector<std::uint32_t> ring(polygon.begin(), polygon.end());
+    while (ring.size() > 3) {
+      bool clipped = false;
+      for (std::size_t i = 0; i < ring.size() && !clipped; ++i) {
+        const std::uint32_t a = ring[(i + ring.size() - 1) % ring.size()], b = ring[i], c = ring[(i + 1) % ring.size()];
+        if (cross2(a, b, c) <= 0) continue;  // reflex corner
+        bool empty = true;
+        for (std::uint32_t p : ring)
+          if (p != a && p != b && p != c && cross2(a, b, p) >= 0 && cross2(b, c, p) >= 0 && cross2(c, a, p) >= 0) {
+            empty = false;
+            break;
+          }
+        if (!empty) continue;
+        triangles.push_back({a, b, c});
+        ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(i));
+        clipped = true;
+      }
+      if (!clipped)
+        throw Invalid_mesh_error(source + ": face " + std::to_string(f) +
+                                 " is a self-intersecting or degenerate polygon that cannot be triangulated");
+    }
+    triangles.push_back({ring[0], ring[1], ring[2]});
+  }
+  note(report, report.triangulated_polygons, "polygons with more than 3 corners triangulated");
+  return triangles;
+}
+
+/// Zero-area faces make the cotangent Laplacian undefined: reject them, saying where.
+void check_zero_area(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source) {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (const auto& t : triangles)
+    for (std::uint32_t v : t)
+      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], soup.points[v][c]), hi[c] = std::max(hi[c], soup.points[v][c]);
+  double diagonal2 = 0;
+  for (int c = 0; c < 3; ++c) diagonal2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+  std::size_t zero = 0, first = 0;
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    if (!(triangle_area(soup, triangles[f]) > 1e-14 * diagonal2) && zero++ == 0) first = f;
+  if (zero > 0)
+    throw Invalid_mesh_error(source + ": " + std::to_string(zero) + " zero-area triangle" + (zero > 1 ? "s" : "") +
+                             " (first: triangle " + std::to_string(first) + " with corners " +
+                             face_text(soup, triangles[first]) +
+                             "); remove or repair them before computing a spectrum");
+}
+
+void remove_duplicate_faces(std::vector<Triangle>& triangles, Mesh_report& report) {
+  using Key = unsigned __int128;  // the sorted corners packed, compared in one instruction
+  std::vector<std::pair<Key, std::uint32_t>> keyed(triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    Triangle t = triangles[f];
+    std::sort(t.begin(), t.end());
+    keyed[f] = {(Key(t[0]) << 64) | (Key(t[1]) << 32) | Key(t[2]), static_cast<std::uint32_t>(f)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<char> keep(triangles.size(), 1);
+  for (std::size_t i = 1; i < keyed.size(); ++i)
+    if (keyed[i].first == keyed[i - 1].first) keep[keyed[i].second] = 0, ++report.removed_duplicate_faces;
+  if (report.removed_duplicate_faces == 0) return;
+  std::size_t out = 0;
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    if (keep[f]) triangles[out++] = triangles[f];
+  triangles.resize(out);
+  note(report, report.removed_duplicate_faces, "duplicated faces removed");
+}
+
+/// Every undirected edge must lie in at most two triangles (else: error). Returns whether the
+/// orientation is consistent, i.e. the two triangles of every interior edge traverse it in
+/// opposite directions.
+bool check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source) {
+  std::vector<std::uint64_t> edges;  // (min << 32 | max) << 1 | direction
+  edges.reserve(triangles.size() * 3);
+  for (const auto& t : triangles)
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
+      edges.push_back((edge_key(a, b) << 1) | (a < b ? 0u : 1u));
+    }
+  std::sort(edges.begin(), edges.end());
+  bool consistent = true;
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) ++j;
+    if (j - i > 2) {
+      const std::uint32_t a = static_cast<std::uint32_t>(edges[i] >> 33), b = static_cast<std::uint32_t>((edges[i] >> 1) & 0xffffffffu);
+      throw Invalid_mesh_error(source + ": non-manifold edge between vertices " + std::to_string(a) + " " +
+                               point_text(soup.points[a]) + " and " + std::to_string(b) + " " +
+                               point_text(soup.points[b]) + " (in " + std::to_string(j - i) + " faces)");
+    }
+    if (j - i == 2 && edges[i] == edges[i + 1]) consistent = false;
+    i = j;
+  }
+  return consistent;
+}
+
+/// The first vertex whose faces do not form a single fan (faces joined through the edges at the
+/// vertex), or SIZE_MAX. Independent of the orientation; every edge must be in at most 2 faces.
+std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Triangle>& triangles) {
+  // Corner 3f+c is the vertex triangles[f][c] in face f; the corners of a vertex in the two faces
+  // of an edge at it belong to the same fan.
+  std::vector<std::uint32_t> parent(3 * triangles.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto corner_of = [&](std::uint32_t f, std::uint32_t v) {
+    const Triangle& t = triangles[f];
+    return 3 * f + (t[0] == v ? 0u : t[1] == v ? 1u : 2u);
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  keyed.reserve(3 * triangles.size());
+  for (std::uint32_t f = 0; f < triangles.size(); ++f)
+    for (int c = 0; c < 3; ++c) keyed.push_back({edge_key(triangles[f][c], triangles[f][(c + 1) % 3]), f});
+  std::sort(keyed.begin(), keyed.end());
+  for (std::size_t i = 0; i + 1 < keyed.size(); ++i) {
+    if (keyed[i].first != keyed[i + 1].first) continue;
+    const std::uint32_t f = keyed[i].second, g = keyed[i + 1].second;
+    for (std::uint32_t v : {static_cast<std::uint32_t>(keyed[i].first >> 32), static_cast<std::uint32_t>(keyed[i].first)})
+      parent[find(corner_of(f, v))] = find(corner_of(g, v));
+  }
+  std::vector<std::uint32_t> fan(vertices, UINT32_MAX);
+  for (std::uint32_t k = 0; k < parent.size(); ++k) {
+    const std::uint32_t v = triangles[k / 3][k % 3], root = find(k);
+    if (fan[v] == UINT32_MAX) fan[v] = root;
+    else if (fan[v] != root) return v;
+  }
+  return SIZE_MAX;
+}
+
+/// CGAL orients the soup; if it has to split vertices to do so, a vertex is non-manifold or the
+/// surface is not orientable (a Moebius strip is cut open): the fans at the vertices tell which.
+void reorient(const Polygon_soup& soup, std::vector<Triangle>& triangles, const std::string& source,
+              Mesh_report& report) {
+  std::vector<Point_3> points;
+  points.reserve(soup.points.size());
+  for (const auto& p : soup.points) points.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(triangles.size());
+  for (const auto& t : triangles) polygons.push_back({t[0], t[1], t[2]});
+  const std::size_t point_count = points.size();
+  const bool oriented = CGAL::Polygon_mesh_processing::orient_polygon_soup(points, polygons);
+  if (points.size() != point_count) {
+    const std::size_t v = first_non_manifold_vertex(point_count, triangles);
+    if (v != SIZE_MAX)
+      throw Invalid_mesh_error(source + ": non-manifold vertex " + std::to_string(v) + " " + point_text(soup.points[v]) +
+                               ": its faces form more than one fan");
+    throw Invalid_mesh_error(source + ": the faces cannot be oriented consistently (non-orientable surface)");
+  }
+  if (!oriented || !CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
+    throw Invalid_mesh_error(source + ": the faces cannot be oriented consistently (non-orientable surface)");
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const Triangle flipped = {static_cast<std::uint32_t>(polygons[f][0]), static_cast<std::uint32_t>(polygons[f][1]),
+                              static_cast<std::uint32_t>(polygons[f][2])};
+    if (flipped != triangles[f]) ++report.reoriented_faces;
+    triangles[f] = flipped;
+  }
+  note(report, report.reoriented_faces, "faces reoriented for a consistent orientation");
+}
+
+/// Components through shared vertices; by default the one of largest area is kept.
+void keep_components(const Polygon_soup& soup, std::vector<Triangle>& triangles, bool keep_all, Mesh_report& report) {
+  std::vector<std::uint32_t> parent(soup.points.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& t : triangles)
+    for (int c = 1; c < 3; ++c) {
+      const std::uint32_t a = find(t[0]), b = find(t[c]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<double> area(soup.points.size(), 0.0);
+  for (const auto& t : triangles) area[find(t[0])] += triangle_area(soup, t);
+  std::uint32_t best = 0;
+  for (std::uint32_t r = 0; r < area.size(); ++r) {
+    if (area[r] > 0) ++report.components;
+    if (area[r] > area[best]) best = r;
+  }
+  if (report.components <= 1 || keep_all) return;
+  std::vector<char> in_kept(soup.points.size(), 0), in_dropped(soup.points.size(), 0);
+  std::size_t out = 0;
+  for (const auto& t : triangles) {
+    const bool kept = find(t[0]) == best;
+    for (std::uint32_t v : t) (kept ? in_kept : in_dropped)[v] = 1;
+    if (kept) triangles[out++] = t;
+  }
+  triangles.resize(out);
+  report.dropped_component_vertices = static_cast<std::size_t>(std::count(in_dropped.begin(), in_dropped.end(), 1));
+  report.changes.push_back("kept the largest of " + std::to_string(report.components) + " components, dropped " +
+                           std::to_string(report.dropped_component_vertices) + " vertices");
+}
+
+/// Points no kept triangle uses are removed (isolated vertices, merged duplicates, dropped
+/// components); only the isolated ones are reported as such.
+void remove_unreferenced_points(Polygon_soup& soup, std::vector<Triangle>& triangles, Mesh_report& report) {
+  std::vector<std::uint32_t> new_index(soup.points.size(), UINT32_MAX);
+  for (const auto& t : triangles)
+    for (std::uint32_t v : t) new_index[v] = 0;
+  std::size_t used = 0;
+  for (std::size_t v = 0; v < soup.points.size(); ++v)
+    if (new_index[v] == 0) {
+      new_index[v] = static_cast<std::uint32_t>(used);
+      soup.points[used++] = soup.points[v];
+    }
+  const std::size_t unused = soup.points.size() - used;
+  report.removed_isolated_vertices = unused - report.dropped_component_vertices - report.merged_duplicate_points;
+  note(report, report.removed_isolated_vertices, "isolated vertices removed");
+  if (unused == 0) return;
+  soup.points.resize(used);
+  for (auto& t : triangles)
+    for (auto& v : t) v = new_index[v];
+}
+
+/// Builds the halfedge structure of an oriented manifold triangle mesh directly: several times
+/// faster than the general polygon-soup converter, which matters on TOSCA-size meshes.
+/// A vertex whose faces form several fans is non-manifold: the halfedge structure cannot hold it,
+/// which shows as two border halfedges leaving it or as a rotation around it that misses faces.
+Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::string& source) {
+  using Halfedge = Mesh::Halfedge_index;
+  const std::size_t n = arrays.points.size(), m = arrays.triangles.size();
+  // Directed edge 3f+c runs from corner c to corner c+1 of triangle f. Sorting them by
+  // undirected key puts the two halves of an interior edge next to each other.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(3 * m);
+  for (std::size_t f = 0; f < m; ++f)
+    for (int c = 0; c < 3; ++c)
+      keyed[3 * f + c] = {edge_key(arrays.triangles[f][c], arrays.triangles[f][(c + 1) % 3]),
+                          static_cast<std::uint32_t>(3 * f + c)};
+  std::sort(keyed.begin(), keyed.end());
+  auto source_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][d % 3]; };
+  auto target_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][(d % 3 + 1) % 3]; };
+
+  Mesh mesh;
+  mesh.reserve(static_cast<Mesh::size_type>(n), static_cast<Mesh::size_type>(keyed.size()),
+               static_cast<Mesh::size_type>(m));
+  for (const auto& p : arrays.points) mesh.add_vertex(Point_3(p[0], p[1], p[2]));
+  std::vector<Halfedge> halfedge_of(3 * m);
+  for (std::size_t i = 0; i < keyed.size();) {
+    const std::uint32_t d = keyed[i].second;
+    const Halfedge h = mesh.add_edge(Mesh::Vertex_index(source_of(d)), Mesh::Vertex_index(target_of(d)));
+    halfedge_of[d] = h;
+    if (i + 1 < keyed.size() && keyed[i + 1].first == keyed[i].first) {
+      halfedge_of[keyed[i + 1].second] = mesh.opposite(h);
+      i += 2;
+    } else {
+      i += 1;
+    }
+  }
+  for (std::size_t f = 0; f < m; ++f) {
+    const Mesh::Face_index face = mesh.add_face();
+    const Halfedge* h = &halfedge_of[3 * f];
+    for (int c = 0; c < 3; ++c) {
+      mesh.set_face(h[c], face);
+      mesh.set_next(h[c], h[(c + 1) % 3]);
+      mesh.set_halfedge(mesh.target(h[c]), h[c]);
+    }
+    mesh.set_halfedge(face, h[0]);
+  }
+  // Border halfedges (no face): link each to the border halfedge leaving its target, and make it
+  // its target's halfedge, as Surface_mesh expects for boundary vertices.
+  auto non_manifold = [&](std::size_t v) {
+    const auto& p = arrays.points[v];
+    return Invalid_mesh_error(source + ": non-manifold vertex " + std::to_string(v) + " (" + std::to_string(p[0]) +
+                              ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) +
+                              "): its faces form more than one fan");
+  };
+  std::vector<Halfedge> border_out(n, Mesh::null_halfedge());
+  for (Halfedge h : mesh.halfedges())
+    if (mesh.face(h) == Mesh::null_face()) {
+      const std::size_t v = static_cast<std::size_t>(mesh.source(h));
+      if (border_out[v] != Mesh::null_halfedge()) throw non_manifold(v);
+      border_out[v] = h;
+    }
+  for (Halfedge h : mesh.halfedges()) {
+    if (mesh.face(h) != Mesh::null_face()) continue;
+    mesh.set_next(h, border_out[static_cast<std::size_t>(mesh.target(h))]);
+    mesh.set_halfedge(mesh.target(h), h);
+  }
+  std::vector<std::uint32_t> faces_at(n, 0);
+  for (const auto& t : arrays.triangles)
+    for (std::uint32_t v : t) ++faces_at[v];
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    std::uint32_t around = 0;
+    const Halfedge start = mesh.halfedge(v);
+    Halfedge h = start;
+    do {
+      if (mesh.face(h) != Mesh::null_face()) ++around;
+      h = mesh.opposite(mesh.next(h));
+    } while (h != start && around <= faces_at[static_cast<std::size_t>(v)]);
+    if (around != faces_at[static_cast<std::size_t>(v)]) throw non_manifold(static_cast<std::size_t>(v));
+  }
+  return mesh;
+}
+
+}  // namespace
+
+Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool keep_all_components,
+                            Mesh_report* report_out) {
+  Mesh_report report;
+  report.source = source;
+  report.input_vertices = soup.points.size();
+  report.input_faces = soup.polygons.size();
+  if (soup.points.empty()) throw Invalid_mesh_error(source + ": the mesh has no vertices");
+  if (soup.polygons.empty()) throw Invalid_mesh_error(source + ": the mesh has no faces");
+  if (soup.points.size() >= (std::size_t(1) << 31))
+    throw Invalid_mesh_error(source + ": more than 2^31 vertices are not supported");
+
+  for (std::size_t v = 0; v < soup.points.size(); ++v)
+    for (double c : soup.points[v])
+      if (!std::isfinite(c))
+        throw Invalid_mesh_error(source + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+  for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
+    if (soup.polygons[f].size() < 3)
+      throw Invalid_mesh_error(source + ": face " + std::to_string(f) + " has fewer than 3 corners");
+    for (std::size_t index : soup.polygons[f])
+      if (index >= soup.points.size())
+        throw Invalid_mesh_error(source + ": face " + std::to_string(f) + " refers to vertex " +
+                                 std::to_string(index) + " of " + std::to_string(soup.points.size()));
+  }
+
+  merge_duplicate_points(soup, report);
+  std::vector<Triangle> triangles = triangulate(soup, source, report);
+  check_zero_area(soup, triangles, source);
+  remove_duplicate_faces(triangles, report);
+  bool consistent = check_edges(soup, triangles, source);
+  if (!consistent) reorient(soup, triangles, source, report);
+  keep_components(soup, triangles, keep_all_components, report);
+  remove_unreferenced_points(soup, triangles, report);
+
+  internal::Triangle_arrays arrays;
+  arrays.points = std::move(soup.points);
+  arrays.triangles = std::move(triangles);
+  Mesh mesh = build_surface_mesh(arrays, source);
+  if (report_out) *report_out = std::move(report);
+  return mesh;
+}
+
+}  // namespace isomatch
