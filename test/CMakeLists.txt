@@ -22,3 +22,13 @@ foreach(source ${ISOMATCH_TEST_SOURCES})
   endif()
   add_test(NAME ${name} COMMAND ${name} --log_level=test_suite)
 endforeach()
+
+# The installed package as a user sees it: install into a temporary prefix, build and run
+# examples/consumer against it (not in sanitizer builds: their libraries need the sanitizer
+# runtime in every program that links them).
+if(NOT ISOMATCH_SANITIZE AND NOT ISOMATCH_FUZZ)
+  add_test(NAME test_install_consumer COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
+endif()
