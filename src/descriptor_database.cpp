@@ -109,6 +109,14 @@ std::map<std::size_t, std::vector<std::size_t>> groups_by_size(const std::vector
   return groups;
 }
 
+std::string read_file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (!in || in.bad()) throw Input_error(path + ": cannot read the file");
+  return bytes.str();
+}
+
 // ----- manifest -----
 
 std::string manifest_path(const std::string& folder) {
@@ -323,6 +331,48 @@ void Descriptor_database::add(const Shape_descriptor& descriptor) const {
                           descriptor.parameters.to_string() + "\nbut the database holds descriptors made with\n  " +
                           m_parameters.to_string());
   write_descriptor(path(descriptor.name), descriptor);
+}
+
+Database_merge_summary merge_descriptor_databases(const std::vector<std::string>& inputs, const std::string& output) {
+  if (inputs.empty()) throw Parameter_error("no database to merge");
+  std::vector<Descriptor_database> databases;
+  for (const std::string& folder : inputs) databases.push_back(Descriptor_database::open(folder));
+  std::error_code error;
+  if (fs::exists(manifest_path(output), error)) databases.push_back(Descriptor_database::open(output));
+  const Descriptor_database& first = databases.front();
+  for (const Descriptor_database& database : databases)
+    if (database.parameters() != first.parameters())
+      throw Parameter_error(database.folder() + ": made with other descriptor parameters than " + first.folder() +
+                            ", the databases cannot be merged:\n  " + database.parameters().to_string() + "\n  " +
+                            first.parameters().to_string());
+
+  // Name -> the file it is copied from: the first database holding it; an existing output
+  // comes last, so its own files are compared with the inputs' like any other.
+  std::map<std::string, std::string> source_of_name;
+  for (const Descriptor_database& database : databases) {
+    for (const std::string& name : database.names()) {
+      database.load(name);  // a damaged file, another shape's or other parameters: refused here
+      const std::string path = database.path(name);
+      const auto inserted = source_of_name.emplace(name, path);
+      if (!inserted.second && !fs::equivalent(inserted.first->second, path, error) &&
+          read_file_bytes(inserted.first->second) != read_file_bytes(path))
+        throw Input_error("'" + name + "' has different descriptors in two databases: " + inserted.first->second +
+                          " and " + path);
+    }
+  }
+
+  const Descriptor_database merged = Descriptor_database::create(output, first.parameters());
+  Database_merge_summary summary;
+  for (const auto& [name, source] : source_of_name) {
+    if (merged.contains(name)) {  // identical, as checked above
+      ++summary.already_present;
+      continue;
+    }
+    const std::string bytes = read_file_bytes(source);
+    internal::write_file_atomically(merged.path(name), [&](std::ostream& out) { out << bytes; }, true);
+    ++summary.copied;
+  }
+  return summary;
 }
 
 bool Descriptor_database::contains_up_to_date(const std::string& name, const std::string& source_mesh_path) const {

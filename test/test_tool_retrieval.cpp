@@ -1,8 +1,8 @@
-// The retrieval commands of the isomatch tool (index, match, query, distances, evaluate), run as
+// The retrieval commands of the isomatch tool (index, merge, match, query, distances, evaluate), run as
 // a user runs them: the built binary (ISOMATCH_TOOL) on meshes written to a temporary folder.
 // Checks the JSON layouts, the exit codes (2 usage, 1 bad input), that index skips and lists a
-// corrupt mesh, that it resumes without rewriting up-to-date descriptors, and that a failing
-// command leaves no half-written output.
+// corrupt mesh, that it resumes without rewriting up-to-date descriptors, that shards merge into
+// the database of one run, and that a failing command leaves no half-written output.
 #define BOOST_TEST_MODULE tool_retrieval
 #include <boost/test/unit_test.hpp>
 
@@ -215,6 +215,89 @@ BOOST_AUTO_TEST_CASE(index_usage_errors) {
   BOOST_TEST(duplicate.code == 2);
   BOOST_TEST(duplicate.err.find("'sphere'") != std::string::npos);
   BOOST_TEST(!fs::exists(folder + "/db"));  // refused before anything was created
+}
+
+BOOST_AUTO_TEST_CASE(shards_merge_into_the_database_of_one_run) {
+  const Workspace& w = workspace();
+  const std::string whole = shared_database(), folder = w.folder("shards");
+  std::string inputs;  // the order of shared_database()
+  for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"})
+    inputs += " " + quoted(w.mesh(name));
+
+  // Round robin over the input list: shard 0/2 gets positions 0, 2, 4, shard 1/2 positions 1, 3.
+  const Result zero = w.run("index" + inputs + " -o " + quoted(folder + "/db0") + small_options + " --shard 0/2 --json");
+  const Result one = w.run("index" + inputs + " -o " + quoted(folder + "/db1") + small_options + " --shard 1/2 --json");
+  BOOST_TEST(zero.code == 0);
+  BOOST_TEST(one.code == 0);
+  BOOST_TEST(json_number(zero.out, "indexed") == 3);
+  BOOST_TEST(json_number(one.out, "indexed") == 2);
+  BOOST_TEST(fs::exists(folder + "/db0/torus.isod"));
+  BOOST_TEST(fs::exists(folder + "/db1/ellipsoid.isod"));
+
+  const Result merged = w.run("merge " + quoted(folder + "/db0") + " " + quoted(folder + "/db1") + " -o " +
+                              quoted(folder + "/merged") + " --json");
+  BOOST_TEST(merged.code == 0);
+  BOOST_TEST(merged.out == "{\"databases\": 2, \"copied\": 5, \"already_present\": 0}\n");
+  BOOST_TEST(files_in(folder + "/merged") == files_in(whole), boost::test_tools::per_element());
+  for (const std::string& file : files_in(whole))
+    BOOST_CHECK_MESSAGE(read_bytes(folder + "/merged/" + file) == read_bytes(whole + "/" + file), file + " differs");
+
+  // Merging again, or into one of the inputs, copies only what is missing.
+  const Result again = w.run("merge " + quoted(folder + "/db0") + " " + quoted(folder + "/db1") + " -o " +
+                             quoted(folder + "/merged"));
+  BOOST_TEST(again.code == 0);
+  BOOST_TEST(again.out.find("5 descriptors (0 copied, 5 already there) from 2 databases") != std::string::npos);
+  BOOST_TEST(w.run("merge " + quoted(folder + "/db1") + " -o " + quoted(folder + "/db0")).code == 0);
+  BOOST_TEST(files_in(folder + "/db0") == files_in(whole), boost::test_tools::per_element());
+
+  // Several shards may also write into one shared folder.
+  for (const char* shard : {"0/3", "1/3", "2/3"})
+    BOOST_TEST(w.run("index" + inputs + " -o " + quoted(folder + "/shared") + small_options + " --shard " + shard).code == 0);
+  for (const std::string& file : files_in(whole))
+    BOOST_CHECK_MESSAGE(read_bytes(folder + "/shared/" + file) == read_bytes(whole + "/" + file), file + " differs");
+}
+
+BOOST_AUTO_TEST_CASE(merge_refuses_other_parameters_and_conflicting_descriptors) {
+  const Workspace& w = workspace();
+  const std::string whole = shared_database(), folder = w.folder("merge_errors");
+  const std::string sphere = quoted(w.mesh("sphere")), torus = quoted(w.mesh("torus"));
+  BOOST_TEST_REQUIRE(w.run("index " + sphere + " -o " + quoted(folder + "/refs13") + " --refs 13 --bins 10 --esig-points 600 --max-samples 40").code == 0);
+  const Result other = w.run("merge " + quoted(whole) + " " + quoted(folder + "/refs13") + " -o " + quoted(folder + "/out"));
+  BOOST_TEST(other.code == 2);
+  BOOST_TEST(other.err.find("refs=12") != std::string::npos);
+  BOOST_TEST(other.err.find("refs=13") != std::string::npos);
+  BOOST_TEST(!fs::exists(folder + "/out"));
+  // An existing output made with other parameters is refused as well, and left as it was.
+  BOOST_TEST(w.run("merge " + quoted(whole) + " -o " + quoted(folder + "/refs13")).code == 2);
+  BOOST_TEST(files_in(folder + "/refs13") == std::vector<std::string>({"isomatch_database.txt", "sphere.isod"}),
+             boost::test_tools::per_element());
+
+  // The name "sphere" with another shape's descriptor (the torus mesh copied as sphere.off).
+  fs::create_directories(folder + "/impostor");
+  fs::copy_file(w.mesh("torus"), folder + "/impostor/sphere.off");
+  BOOST_TEST_REQUIRE(w.run("index " + quoted(folder + "/impostor/sphere.off") + " -o " + quoted(folder + "/impostor_db") + small_options).code == 0);
+  const Result conflict = w.run("merge " + quoted(whole) + " " + quoted(folder + "/impostor_db") + " -o " + quoted(folder + "/out"));
+  BOOST_TEST(conflict.code == 1);
+  BOOST_TEST(conflict.err.find("'sphere' has different descriptors") != std::string::npos);
+  BOOST_TEST(!fs::exists(folder + "/out"));
+
+  // A damaged descriptor in an input: refused before anything is written.
+  fs::create_directories(folder + "/damaged");
+  for (const std::string& file : files_in(whole)) fs::copy_file(whole + "/" + file, folder + "/damaged/" + file);
+  std::string bytes = read_bytes(folder + "/damaged/torus.isod");
+  bytes[bytes.size() / 2] ^= 0x20;
+  write_bytes(folder + "/damaged/torus.isod", bytes);
+  const Result damaged = w.run("merge " + quoted(folder + "/damaged") + " -o " + quoted(folder + "/out"));
+  BOOST_TEST(damaged.code == 1);
+  BOOST_TEST(damaged.err.find("torus.isod") != std::string::npos);
+  BOOST_TEST(!fs::exists(folder + "/out"));
+
+  BOOST_TEST(w.run("merge -o " + quoted(folder + "/out")).code == 2);
+  BOOST_TEST(w.run("merge " + quoted(whole)).code == 2);
+  BOOST_TEST(w.run("merge " + quoted(folder + "/impostor") + " -o " + quoted(folder + "/out")).code == 1);  // not a database
+  for (const char* shard : {"2/2", "0/0", "1", "a/2", "-1/2", "1/2/3"})
+    BOOST_TEST(w.run("index " + torus + " -o " + quoted(folder + "/out") + " --shard " + shard).code == 2);
+  BOOST_TEST(!fs::exists(folder + "/out"));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -26,6 +26,7 @@ int run_geodesic(int argc, char** argv);
 int run_describe(int argc, char** argv);
 int run_export(int argc, char** argv);
 int run_index(int argc, char** argv);
+int run_merge(int argc, char** argv);
 int run_match(int argc, char** argv);
 int run_query(int argc, char** argv);
 int run_distances(int argc, char** argv);

@@ -139,6 +139,31 @@ Shape_descriptor descriptor_argument(const std::string& path, const Descriptor_p
   return descriptor;
 }
 
+/// --shard I/N of index: this run describes the meshes at positions k of the input list with
+/// k mod N = I (0-based, so that a Slurm array --array=0-(N-1) passes $SLURM_ARRAY_TASK_ID/N).
+/// Round robin rather than blocks: collections listed class by class give every shard a mix of
+/// mesh sizes. Default 0/1, the whole list.
+struct Shard {
+  std::size_t index = 0, count = 1;
+};
+
+Shard shard_argument(const Arguments& args) {
+  if (!args.has("shard")) return {};
+  const std::string text = args.value("shard");
+  const std::size_t slash = text.find('/');
+  auto is_number = [](const std::string& s) {
+    return !s.empty() && s.size() <= 9 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (slash == std::string::npos || !is_number(text.substr(0, slash)) || !is_number(text.substr(slash + 1)))
+    throw Usage_error("--shard expects I/N (shard I of N, I from 0 to N-1), got '" + text + "'");
+  Shard shard;
+  shard.index = std::stoul(text.substr(0, slash));
+  shard.count = std::stoul(text.substr(slash + 1));
+  if (shard.count == 0 || shard.index >= shard.count)
+    throw Usage_error("--shard " + text + ": shards are numbered 0 to N-1 and N is at least 1");
+  return shard;
+}
+
 std::vector<Shape_descriptor> load_database(const Descriptor_database& database) {
   std::vector<Shape_descriptor> descriptors = database.load_all();
   if (descriptors.empty()) throw Input_error(database.folder() + ": the database holds no descriptor");
@@ -185,16 +210,19 @@ std::string percent(double fraction) {
 }  // namespace
 
 int run_index(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json"}, with_descriptor_options({"o", "jobs"}));
+  Arguments args(argc, argv, 1, {"json"}, with_descriptor_options({"o", "jobs", "shard"}));
   if (args.positional().empty()) throw Usage_error("expected mesh files, folders or @lists of meshes");
   if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
   const Clock::time_point start = Clock::now();
   const unsigned jobs = jobs_argument(args);
+  const Shard shard = shard_argument(args);
   const Descriptor_parameters parameters = descriptor_parameters(args);
-  const std::vector<std::string> paths = collect_mesh_paths(args.positional());
-  std::vector<std::string> names;
+  const std::vector<std::string> all_paths = collect_mesh_paths(args.positional());
+  // Names are checked over the whole list, so that every shard refuses the same inputs.
+  std::vector<std::string> names, paths;
   std::map<std::string, std::string> path_of_name;
-  for (const std::string& path : paths) {
+  for (std::size_t k = 0; k < all_paths.size(); ++k) {
+    const std::string& path = all_paths[k];
     const std::string name = mesh_name_from_path(path);
     if (!Descriptor_database::is_valid_name(name))
       throw Usage_error(path + ": '" + name + "' cannot be a shape name (the file stem names the descriptor)");
@@ -202,8 +230,13 @@ int run_index(int argc, char** argv) {
     if (!inserted.second)
       throw Usage_error("two inputs have the shape name '" + name + "': " + inserted.first->second + " and " + path +
                         " (a shape is named by its file stem; rename one)");
+    if (k % shard.count != shard.index) continue;
     names.push_back(name);
+    paths.push_back(path);
   }
+  if (shard.count > 1)
+    std::cerr << "shard " << shard.index << "/" << shard.count << ": " << paths.size() << " of " << all_paths.size()
+              << " meshes\n";
   const Descriptor_database database = Descriptor_database::create(args.value("o"), parameters);
 
   // Resume: keep the descriptors written by an earlier run, unless their mesh changed since.
@@ -271,6 +304,27 @@ int run_index(int argc, char** argv) {
               << std::setprecision(3) << seconds << " s\n";
   }
   return failed > 0 ? exit_input_error : exit_success;
+}
+
+int run_merge(int argc, char** argv) {
+  Arguments args(argc, argv, 1, {"json"}, {"o"});
+  if (args.positional().empty()) throw Usage_error("expected the database folders to merge");
+  if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
+  const Database_merge_summary summary = merge_descriptor_databases(args.positional(), args.value("o"));
+  if (args.flag("json")) {
+    internal::Json_writer json(std::cout);
+    json.begin_object()
+        .key("databases").value(std::uint64_t(args.positional().size()))
+        .key("copied").value(std::uint64_t(summary.copied))
+        .key("already_present").value(std::uint64_t(summary.already_present))
+        .end_object();
+    json.finish();
+  } else {
+    std::cout << args.value("o") << ": " << summary.copied + summary.already_present << " descriptors ("
+              << summary.copied << " copied, " << summary.already_present << " already there) from "
+              << args.positional().size() << " database" << (args.positional().size() > 1 ? "s" : "") << "\n";
+  }
+  return exit_success;
 }
 
 int run_match(int argc, char** argv) {

@@ -27,9 +27,13 @@ const Command commands[] = {
      "export MESH -o OUT.ply [--colour voronoi|eigenfunction|critical] [descriptor options]: PLY of every stage for "
      "MeshLab/ParaView, samples in OUT_samples.ply"},
     {"index", isomatch::tool::run_index,
-     "index MESH|FOLDER|@LIST... -o DB_DIR [--jobs N] [--refs R] [--bins B] [--sampling ours|fps|uniform] "
-     "[--max-samples N] [--esig-points N] [--seed S] [--json]: describe many meshes in parallel into a database "
-     "(resumes: up-to-date descriptors are kept; failing meshes are listed, exit code 1)"},
+     "index MESH|FOLDER|@LIST... -o DB_DIR [--jobs N] [--shard I/N] [--refs R] [--bins B] "
+     "[--sampling ours|fps|uniform] [--max-samples N] [--esig-points N] [--seed S] [--json]: describe many meshes in "
+     "parallel into a database (resumes: up-to-date descriptors are kept; failing meshes are listed, exit code 1); "
+     "--shard I/N describes only the meshes at positions I, I+N, I+2N, ... (0-based) of the input list, I in 0..N-1"},
+    {"merge", isomatch::tool::run_merge,
+     "merge DB_DIR... -o DB_DIR [--json]: one database from several made with the same parameters (shards of "
+     "index --shard), files copied byte for byte; refuses other parameters or different descriptors of one name"},
     {"match", isomatch::tool::run_match,
      "match A B [--method bgm|fv] [--correspondence FILE] [descriptor options] [--json]: dissimilarity of two meshes "
      "or .isod files (seconds: the matching only, not the extraction); FILE gets the BGM pairs as CSV "

@@ -120,6 +120,29 @@ class Descriptor_database {
   Descriptor_parameters m_parameters;
 };
 
+/// What merge_descriptor_databases() did.
+struct Database_merge_summary {
+  std::size_t copied = 0;           ///< descriptors written into the output
+  std::size_t already_present = 0;  ///< descriptors the output held already, identical
+};
+
+/// Merges descriptor databases made with equal parameters (e.g. the shards of
+/// `isomatch index --shard i/n`) into one: the union of their descriptors, each `.isod` file
+/// copied byte for byte, so the merged database equals the one a single run would have made.
+///
+/// Everything is checked before anything is written: every input is opened and every
+/// descriptor read back (Descriptor_database::load()); a shape name found in several inputs (or
+/// already in the output) must have identical files there.
+/// @param inputs the database folders (at least one); `output` may be one of them
+/// @param output the merged database: created (see Descriptor_database::create()) or, if it
+///        exists, completed
+/// @return how many descriptors were copied and how many were there already
+/// @throws Parameter_error naming both folders and both settings if an input, or an existing
+///         output, was made with other parameters than the first input
+/// @throws Input_error if an input is not a database, a descriptor is damaged, a shape name has
+///         different descriptors in two databases, or the output cannot be written
+Database_merge_summary merge_descriptor_databases(const std::vector<std::string>& inputs, const std::string& output);
+
 /// Parses a line written by Descriptor_parameters::to_string(). The text must be exactly what
 /// to_string() writes for the returned value, so a line with a missing, unknown or repeated
 /// key, or from a version of isomatch with other parameters, is refused rather than half read.
