@@ -109,6 +109,28 @@ if(ISOMATCH_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# The Python module (python/), against the system interpreter: Debian's numpy is installed for
+# /usr/bin/python3, and another python3 earlier on the PATH may lack it. Off in sanitizer builds
+# (an instrumented module cannot be loaded by an uninstrumented interpreter).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the isomatch module")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(Python3_NumPy_FOUND AND pybind11_FOUND AND NOT ISOMATCH_SANITIZE AND NOT ISOMATCH_FUZZ)
+  set(ISOMATCH_PYTHON_DEFAULT ON)
+else()
+  set(ISOMATCH_PYTHON_DEFAULT OFF)
+endif()
+option(ISOMATCH_PYTHON "Build the Python module (needs pybind11 and numpy)" ${ISOMATCH_PYTHON_DEFAULT})
+if(ISOMATCH_PYTHON)
+  if(NOT Python3_NumPy_FOUND OR NOT pybind11_FOUND)
+    message(FATAL_ERROR "ISOMATCH_PYTHON needs pybind11 and numpy for ${Python3_EXECUTABLE} "
+                        "(Debian: apt-get install pybind11-dev python3-dev python3-numpy)")
+  endif()
+  add_subdirectory(python)
+endif()
+
 # === Installation: headers, both libraries, the tool and the CMake package
 # (find_package(isomatch 0.2) -> isomatch::isomatch, isomatch::isomatch_static; examples/consumer).
 set(ISOMATCH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/isomatch)

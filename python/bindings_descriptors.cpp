@@ -1,0 +1,303 @@
+// isomatch.Descriptor, describe, load_descriptor, dissimilarity, correspondence, Database and
+// evaluate. The descriptor keywords are the keys of Descriptor_parameters::to_string() (the
+// database manifest's): the bindings set them through the library's own text form
+// (parse_descriptor_parameters), so they follow the library's parameters without a list here.
+#include "bindings.h"
+
+#include <isomatch/descriptor_database.h>
+#include <isomatch/descriptors.h>
+#include <isomatch/exceptions.h>
+#include <isomatch/retrieval_evaluation.h>
+
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+namespace isomatch {
+namespace python {
+namespace {
+
+using Descriptor_pointer = std::shared_ptr<Shape_descriptor>;
+
+// ----- descriptor parameters as keywords -----
+
+/// The (key, value) fields of Descriptor_parameters::to_string(), in its order.
+std::vector<std::pair<std::string, std::string>> parameter_fields(const Descriptor_parameters& parameters) {
+  std::vector<std::pair<std::string, std::string>> fields;
+  std::istringstream tokens(parameters.to_string());
+  std::string token;
+  while (tokens >> token) {
+    const std::size_t equals = token.find('=');
+    fields.emplace_back(token.substr(0, equals), token.substr(equals + 1));
+  }
+  return fields;
+}
+
+/// A value of to_string() as a Python number when it is one (flags are 0/1), else a string.
+py::object value_to_python(const std::string& text) {
+  std::size_t end = 0;
+  if (!text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return py::int_(py::str(text));
+  try {
+    const double value = std::stod(text, &end);
+    if (end == text.size()) return py::float_(value);
+  } catch (const std::exception&) {
+  }
+  return py::str(text);
+}
+
+py::dict parameters_dict(const Descriptor_parameters& parameters) {
+  py::dict d;
+  for (const auto& [key, value] : parameter_fields(parameters)) d[py::str(key)] = value_to_python(value);
+  return d;
+}
+
+/// A keyword's value in the text form to_string() writes: booleans 0/1, reals with a shortest
+/// round trip, the rest as str() gives it (numbers, the names of choices).
+std::string parameter_text(const py::handle& value) {
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "1" : "0";
+  if (py::isinstance<py::float_>(value)) return py::repr(value).cast<std::string>();
+  return py::str(value).cast<std::string>();
+}
+
+/// The Descriptor_parameters set by the keywords of `function`, the others at their defaults.
+/// A value that is not one of its parameter gets the library's message (InputError).
+Descriptor_parameters parameters_from_keywords(const py::kwargs& kwargs, const std::string& function) {
+  auto fields = parameter_fields(Descriptor_parameters());
+  for (const auto& item : kwargs) {
+    const std::string key = py::str(item.first);
+    const auto field = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; });
+    if (field == fields.end()) throw py::type_error(function + "() got an unexpected keyword argument '" + key + "'");
+    field->second = parameter_text(item.second);
+  }
+  std::string text;
+  for (const auto& [key, value] : fields) text += (text.empty() ? "" : " ") + key + "=" + value;
+  return parse_descriptor_parameters(text, function + "()");
+}
+
+std::string keywords_doc() {
+  std::string doc = "Descriptor parameters (keywords, with their defaults; see isomatch.descriptor_parameters()):\n";
+  for (const auto& [key, value] : parameter_fields(Descriptor_parameters())) doc += "  " + key + " = " + value + "\n";
+  return doc;
+}
+
+// ----- descriptors -----
+
+Matching_method method_argument(const std::string& method) { return parse_matching_method(method); }
+
+Descriptor_pointer describe_mesh(const Python_mesh& mesh, const Descriptor_parameters& parameters) {
+  py::gil_scoped_release release;
+  auto descriptor = std::make_shared<Shape_descriptor>(
+      internal::describe_shape(internal::to_triangle_arrays(mesh.mesh, isomatch::parameters::default_values()), parameters));
+  descriptor->name = mesh.name;
+  return descriptor;
+}
+
+/// A Descriptor, or a Mesh described with `parameters`.
+Descriptor_pointer descriptor_argument(const py::handle& shape, const Descriptor_parameters& parameters) {
+  if (py::isinstance<Shape_descriptor>(shape)) return shape.cast<Descriptor_pointer>();
+  if (py::isinstance<Python_mesh>(shape)) return describe_mesh(shape.cast<const Python_mesh&>(), parameters);
+  throw py::type_error("expected an isomatch.Descriptor or an isomatch.Mesh, got " +
+                       py::str(py::type::of(shape)).cast<std::string>());
+}
+
+std::vector<Shape_descriptor> load_nonempty(const Descriptor_database& database) {
+  std::vector<Shape_descriptor> descriptors = database.load_all();
+  if (descriptors.empty()) throw Input_error(database.folder() + ": the database holds no descriptor");
+  return descriptors;
+}
+
+py::array matrix_array(Eigen::MatrixXd matrix) {
+  auto owner = std::make_unique<Eigen::MatrixXd>(std::move(matrix));
+  const Eigen::MatrixXd* m = owner.get();
+  py::capsule capsule(owner.release(), [](void* p) { delete static_cast<Eigen::MatrixXd*>(p); });
+  return py::array(py::dtype::of<double>(), {static_cast<py::ssize_t>(m->rows()), static_cast<py::ssize_t>(m->cols())},
+                   {static_cast<py::ssize_t>(sizeof(double)), static_cast<py::ssize_t>(m->rows() * sizeof(double))},
+                   m->data(), capsule);
+}
+
+}  // namespace
+
+void bind_descriptors(py::module_& m) {
+  m.def("descriptor_parameters", [] { return parameters_dict(Descriptor_parameters()); },
+        "The descriptor parameters with their defaults, in the library's order (the keys of the\n"
+        "database manifest's parameters line): the keywords of describe() and Database().");
+
+  py::class_<Shape_descriptor, Descriptor_pointer>(m, "Descriptor",
+      "The descriptor of one shape (isomatch::Shape_descriptor): the PSSDs of its reference points, their\n"
+      "geodesic distances and the samples. Arrays are read-only views into the descriptor.")
+      .def_readwrite("name", &Shape_descriptor::name, "shape name (the mesh's file stem; the database file name)")
+      .def_property_readonly("parameters", [](const Shape_descriptor& d) { return parameters_dict(d.parameters); },
+                             "the descriptor parameters it was made with, by name")
+      .def_property_readonly("pssd", [](const py::object& self) {
+        const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
+        return read_only_view(d.pssd.data(), {d.pssd.rows(), d.pssd.cols()},
+                              {static_cast<py::ssize_t>(d.pssd.cols() * sizeof(double)), sizeof(double)}, self);
+      }, "(r, B + 4) float64: per reference point B histogram bins, b_max, b_max - b_min, mean squared\n"
+         "normalized distance to Q, surface variation (paper §4.1)")
+      .def_property_readonly("reference_geodesics", [](const py::object& self) {
+        const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
+        const Eigen::MatrixXd& g = d.reference_geodesics;
+        return read_only_view(g.data(), {g.rows(), g.cols()},
+                              {sizeof(double), static_cast<py::ssize_t>(g.rows() * sizeof(double))}, self);
+      }, "(r, r) float64: geodesic distances among the reference points divided by g_max")
+      .def_property_readonly("samples", [](const py::object& self) {
+        const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
+        return read_only_view(d.samples.empty() ? nullptr : d.samples.front().data(),
+                              {static_cast<py::ssize_t>(d.samples.size()), 3}, {3 * sizeof(double), sizeof(double)}, self);
+      }, "(|Q|, 3) float64: the sample positions in sampling order; the first r are the reference points")
+      .def_readonly("anchors", &Shape_descriptor::anchors, "the first `anchors` samples are the anchors (§3.2)")
+      .def_readonly("g_max", &Shape_descriptor::g_max, "largest geodesic distance among the samples (mesh units)")
+      .def_readonly("area", &Shape_descriptor::area, "surface area (mesh units)")
+      .def_property_readonly("eigenvalues", [](const py::object& self) {
+        const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
+        return read_only_view(d.eigenvalues.data(), {static_cast<py::ssize_t>(d.eigenvalues.size())}, {sizeof(double)}, self);
+      }, "the Laplace-Beltrami eigenvalues of the mesh computed on the way")
+      .def_property_readonly("number_of_references", &Shape_descriptor::number_of_references)
+      .def("save", [](const Shape_descriptor& d, const py::object& path) {
+        const std::string file = path_argument(path);
+        py::gil_scoped_release release;
+        write_descriptor(file, d);
+      }, py::arg("path"), "Writes the descriptor as a .isod file, atomically (what `isomatch describe -o` writes).")
+      .def("__repr__", [](const Shape_descriptor& d) {
+        return "Descriptor('" + d.name + "', " + std::to_string(d.number_of_references()) + " reference points, " +
+               std::to_string(d.samples.size()) + " samples)";
+      });
+
+  m.def("describe", [](const Python_mesh& mesh, const py::kwargs& kwargs) {
+        return describe_mesh(mesh, parameters_from_keywords(kwargs, "describe"));
+      }, py::arg("mesh"),
+      ("Extracts the shape descriptor of a mesh: the whole pipeline of the paper\n"
+       "(isomatch::describe_shape). Its name is the mesh's (the file stem, or '' for Mesh(vertices, faces)).\n"
+       "Raises ParameterError for a parameter out of its range, SolverError, InvalidMeshError.\n\n" +
+       keywords_doc()).c_str());
+
+  m.def("mesh_name_from_path", &mesh_name_from_path, py::arg("path"),
+        "The shape name of a mesh file, its stem: 'a/b/michael0.off.xz' -> 'michael0'.");
+
+  m.def("load_descriptor", [](const py::object& path) {
+        const std::string file = path_argument(path);
+        py::gil_scoped_release release;
+        return std::make_shared<Shape_descriptor>(read_descriptor(file));
+      }, py::arg("path"), "Reads a .isod file. Raises InputError naming the file if it is missing or damaged.");
+
+  m.def("dissimilarity", [](const Descriptor_pointer& a, const Descriptor_pointer& b, const std::string& method) {
+        const Matching_method matching = method_argument(method);
+        py::gil_scoped_release release;
+        return dissimilarity(*a, *b, matching);
+      }, py::arg("a"), py::arg("b"), py::arg("method") = "bgm",
+      "The dissimilarity of two descriptors made with equal parameters: 'bgm' (bipartite matching of the\n"
+      "PSSDs, delta*) or 'fv' (Fiedler-ordered L1, delta_L*) (isomatch::dissimilarity, paper §4.2).\n"
+      "Raises InputError if their parameters differ, ParameterError for another method.");
+
+  m.def("correspondence", [](const Descriptor_pointer& a, const Descriptor_pointer& b) {
+        Bipartite_matching matching;
+        {
+          py::gil_scoped_release release;
+          matching = bipartite_matching_dissimilarity(*a, *b);
+        }
+        py::array_t<std::int64_t> result(static_cast<py::ssize_t>(matching.correspondence.size()));
+        for (std::size_t i = 0; i < matching.correspondence.size(); ++i)
+          result.mutable_at(i) = matching.correspondence[i] == Linear_assignment::unmatched
+                                     ? -1 : static_cast<std::int64_t>(matching.correspondence[i]);
+        return result;
+      }, py::arg("a"), py::arg("b"),
+      "pi*, the optimal bipartite matching of the reference points: entry i is the reference point of b\n"
+      "matched to reference point i of a (row i of a.pssd), -1 if unmatched.");
+
+  py::class_<Descriptor_database>(m, "Database",
+      ("A folder of .isod descriptors made with one set of parameters (isomatch::Descriptor_database),\n"
+      "the folder `isomatch index` writes.\n\n"
+      "Database(folder) opens the database in folder, or creates it with the default parameters;\n"
+      "Database(folder, **parameters) creates it with these (or opens it if it has them: ParameterError\n"
+      "if it holds descriptors made with others).\n\n" + keywords_doc()).c_str())
+      .def(py::init([](const py::object& folder, const py::kwargs& kwargs) {
+             const std::string path = path_argument(folder);
+             const Descriptor_parameters parameters = parameters_from_keywords(kwargs, "Database");
+             const bool defaults = kwargs.empty();
+             py::gil_scoped_release release;
+             if (defaults && std::filesystem::exists(std::filesystem::path(path) / Descriptor_database::manifest_name))
+               return Descriptor_database::open(path);
+             return Descriptor_database::create(path, parameters);
+           }), py::arg("folder"))
+      .def_property_readonly("folder", &Descriptor_database::folder)
+      .def_property_readonly("parameters", [](const Descriptor_database& d) { return parameters_dict(d.parameters()); })
+      .def_property_readonly("names", &Descriptor_database::names, "the shape names, sorted (the order of distances())")
+      .def("__len__", [](const Descriptor_database& d) { return d.names().size(); })
+      .def("__contains__", &Descriptor_database::contains, py::arg("name"))
+      .def("contains_up_to_date", &Descriptor_database::contains_up_to_date, py::arg("name"), py::arg("mesh_path"),
+           "Whether the descriptor of `name` exists, was written after mesh_path was last modified, and\n"
+           "reads back: what a rerun of an index keeps instead of describing the mesh again.")
+      .def("load", [](const Descriptor_database& d, const std::string& name) {
+        py::gil_scoped_release release;
+        return std::make_shared<Shape_descriptor>(d.load(name));
+      }, py::arg("name"), "The descriptor of `name`.")
+      .def("add", [](const Descriptor_database& d, const py::handle& shape, const py::object& name) {
+        Descriptor_pointer descriptor = descriptor_argument(shape, d.parameters());
+        if (!name.is_none()) {
+          descriptor = std::make_shared<Shape_descriptor>(*descriptor);
+          descriptor->name = name.cast<std::string>();
+        }
+        py::gil_scoped_release release;
+        d.add(*descriptor);
+        return descriptor;
+      }, py::arg("shape"), py::arg("name") = py::none(),
+      "Adds a Descriptor (made with the database's parameters), or a Mesh described with them, under its\n"
+      "name or `name`; writes <folder>/<name>.isod atomically. Returns the descriptor added.")
+      .def("query", [](const Descriptor_database& d, const py::handle& shape, std::size_t top, const std::string& method,
+                       unsigned threads) {
+        const Matching_method matching = method_argument(method);
+        const Descriptor_pointer query = descriptor_argument(shape, d.parameters());
+        std::vector<Ranked_shape> ranking;
+        {
+          py::gil_scoped_release release;
+          ranking = rank_database(*query, load_nonempty(d), matching, threads);
+        }
+        if (ranking.size() > top) ranking.resize(top);
+        py::list result;
+        for (const Ranked_shape& r : ranking) result.append(py::make_tuple(r.name, r.dissimilarity));
+        return result;
+      }, py::arg("shape"), py::arg("top") = 10, py::arg("method") = "bgm", py::arg("threads") = 1,
+      "The `top` database shapes nearest to a Descriptor or a Mesh (described with the database's\n"
+      "parameters), as (name, dissimilarity) pairs, best first (isomatch::rank_database; `isomatch query`).\n"
+      "threads = 0 uses every core; the result does not depend on it.")
+      .def("distances", [](const Descriptor_database& d, const std::string& method, unsigned threads) {
+        const Matching_method matching = method_argument(method);
+        Eigen::MatrixXd matrix;
+        {
+          py::gil_scoped_release release;
+          matrix = dissimilarity_matrix(load_nonempty(d), matching, threads);
+        }
+        return matrix_array(std::move(matrix));
+      }, py::arg("method") = "bgm", py::arg("threads") = 1,
+      "The (n, n) dissimilarity matrix of the database's shapes in the order of .names\n"
+      "(isomatch::dissimilarity_matrix; `isomatch distances`).")
+      .def("__repr__", [](const Descriptor_database& d) { return "Database('" + d.folder() + "')"; });
+
+  m.def("evaluate", [](const py::array& matrix, const py::sequence& labels) {
+        if (matrix.ndim() != 2) throw Input_error("evaluate: the dissimilarity matrix must be a 2-d array");
+        const auto array = py::array_t<double, py::array::forcecast>::ensure(matrix);
+        if (!array) throw Input_error("evaluate: the dissimilarity matrix must be a real array");
+        const auto values = array.unchecked<2>();
+        Eigen::MatrixXd dissimilarities(values.shape(0), values.shape(1));
+        for (py::ssize_t i = 0; i < values.shape(0); ++i)
+          for (py::ssize_t j = 0; j < values.shape(1); ++j) dissimilarities(i, j) = values(i, j);
+        std::vector<std::string> classes;
+        for (const auto& label : labels) classes.push_back(py::str(label));
+        Retrieval_measures r;
+        {
+          py::gil_scoped_release release;
+          r = evaluate_retrieval(dissimilarities, classes);
+        }
+        // The keys and layout of `isomatch evaluate --json`.
+        return py::module_::import("json").attr("loads")(retrieval_json(r));
+      }, py::arg("matrix"), py::arg("labels"),
+      "Retrieval measures of an (n, n) dissimilarity matrix (row = query) against n class labels\n"
+      "(isomatch::evaluate_retrieval), as `isomatch evaluate --json` gives them: NN, FT, ST, E, DCG, mAP,\n"
+      "P50, P100 as fractions, the precision-recall curve, the numbers of queries.");
+}
+
+}  // namespace python
+}  // namespace isomatch

@@ -1,0 +1,254 @@
+"""The Python module against the C++ library (through the isomatch tool built from the same
+sources): equal eigenvalues, descriptor bytes, dissimilarities and retrieval measures; the
+library's errors for bad arrays and files; the GIL released in long calls; the stubs."""
+
+import ast
+import inspect
+import json
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import isomatch
+from conftest import SMALL, SMALL_OPTIONS, torus
+
+
+def test_mesh_from_arrays_has_the_validation_report():
+    vertices, faces = torus(1.0, 0.3, 24, 10)
+    # A duplicated vertex (a copy of vertex 0 used by one face) is merged, as for a file.
+    vertices = np.vstack([vertices, vertices[:1]])
+    faces = faces.copy()
+    faces[0, 0] = len(vertices) - 1
+    mesh = isomatch.Mesh(vertices, faces)
+    assert mesh.vertices.shape == (240, 3) and mesh.vertices.dtype == np.float64
+    assert mesh.faces.shape == (480, 3) and mesh.faces.dtype == np.int64
+    assert mesh.report.input_vertices == 241 and mesh.report.merged_duplicate_points == 1
+    assert mesh.report.source == "Mesh(vertices, faces)" and mesh.name == ""
+    assert not mesh.vertices.flags.writeable
+    # .vertices is a view of the mesh's own points (no copy), valid as long as the view lives.
+    view = mesh.vertices
+    del mesh
+    assert np.isfinite(view).all()
+
+
+def test_read_mesh_equals_the_arrays(meshes):
+    mesh = isomatch.read_mesh(meshes["torus_thin"])
+    vertices, faces = torus(1.0, 0.25, 32, 12)
+    assert mesh.name == "torus_thin" and mesh.report.source == meshes["torus_thin"]
+    np.testing.assert_array_equal(mesh.vertices, vertices)
+    again = isomatch.Mesh(mesh.vertices, mesh.faces)
+
+    def rotated(faces):  # each triangle from its smallest vertex, orientation kept
+        return np.array([np.roll(f, -int(np.argmin(f))) for f in faces])
+    np.testing.assert_array_equal(rotated(again.faces), rotated(mesh.faces))
+    np.testing.assert_array_equal(rotated(mesh.faces), rotated(faces))
+
+
+@pytest.mark.parametrize("vertices, faces, message", [
+    (np.zeros((4, 2)), np.array([[0, 1, 2]]), "vertices must be an (n, 3) array, got shape (4, 2)"),
+    (np.zeros((4, 3), dtype=np.float32), np.array([[0, 1, 2]]), "vertices must be float64, got float32"),
+    (np.eye(3), np.array([[0.0, 1.0, 2.0]]), "faces must be an integer array, got float64"),
+    (np.eye(3), np.array([0, 1, 2]), "faces must be an (m, 3) array of vertex indices, got shape (3,)"),
+    (np.eye(3), np.array([[0, 1, -2]]), "face 0 has the negative vertex index -2"),
+])
+def test_bad_arrays_raise_input_error(vertices, faces, message):
+    with pytest.raises(isomatch.InputError) as error:
+        isomatch.Mesh(vertices, faces)
+    assert str(error.value) == "Mesh(vertices, faces): " + message
+    assert isinstance(error.value, ValueError)
+
+
+def test_nan_and_out_of_range_get_the_library_messages(tmp_path, tool):
+    vertices, faces = torus(1.0, 0.3, 12, 6)
+    v = vertices.copy()
+    v[3, 1] = np.nan
+    with pytest.raises(isomatch.InputError) as from_arrays:
+        isomatch.Mesh(v, faces)
+    # The same soup as a file: the tool's message is the library's, with the file for the source.
+    from conftest import write_off
+    write_off(tmp_path / "nan.off", v, faces)
+    result = tool("info", tmp_path / "nan.off", check=False)
+    assert result.returncode == 1
+    assert result.stderr.strip() == "isomatch info: " + str(from_arrays.value).replace("Mesh(vertices, faces)",
+                                                                                   str(tmp_path / "nan.off"))
+    f = faces.copy()
+    f[2, 1] = len(vertices) + 5
+    with pytest.raises(isomatch.InputError, match="face 2 refers to vertex 77 of 72"):
+        isomatch.Mesh(vertices, f)
+
+
+def test_file_errors_have_the_tool_messages(tmp_path, tool):
+    missing = tmp_path / "missing.off"
+    with pytest.raises(isomatch.InputError) as error:
+        isomatch.read_mesh(missing)  # os.PathLike accepted
+    assert tool("info", missing, check=False).stderr.strip() == f"isomatch info: {error.value}"
+    broken = tmp_path / "broken.isod"
+    broken.write_bytes(b"ISOD" + bytes(40))
+    with pytest.raises(isomatch.InputError) as error:
+        isomatch.load_descriptor(broken)
+    assert str(broken) in str(error.value)
+
+
+def test_exception_hierarchy():
+    assert issubclass(isomatch.InvalidMeshError, isomatch.InputError)
+    assert issubclass(isomatch.InputError, ValueError) and issubclass(isomatch.InputError, isomatch.Error)
+    assert issubclass(isomatch.ParameterError, ValueError) and issubclass(isomatch.ParameterError, isomatch.Error)
+    assert issubclass(isomatch.SolverError, RuntimeError) and issubclass(isomatch.SolverError, isomatch.Error)
+
+
+def test_spectrum_equals_the_library(meshes, tool):
+    mesh = isomatch.read_mesh(meshes["torus_bumpy"])
+    for lumped in (False, True):
+        eigenvalues, eigenfunctions = isomatch.spectrum(mesh, 11, lumped_mass=lumped)
+        expected = json.loads(tool("spectrum", meshes["torus_bumpy"], "--k", 11, "--json",
+                                   *(["--lumped"] if lumped else [])).stdout)["eigenvalues"]
+        assert eigenvalues.tolist() == expected  # to the bit: the tool prints shortest round-trip numbers
+        assert eigenfunctions.shape == (len(mesh.vertices), 11)
+    with pytest.raises(isomatch.ParameterError):
+        isomatch.spectrum(mesh, number_of_eigenfunctions=0)
+
+
+def test_critical_points_and_esig(meshes):
+    mesh = isomatch.read_mesh(meshes["torus_thick"])
+    _, f = isomatch.spectrum(mesh, 5)
+    critical = isomatch.critical_points(mesh, f[:, 1])
+    # Euler relation on a torus (chi = 0): minima - saddles + maxima = 0.
+    assert len(critical.minima) - critical.number_of_saddles + len(critical.maxima) == 0
+    assert critical.types.shape == (len(mesh.vertices),)
+    none = isomatch.critical_points(mesh, f[:, 1], epsilon_ratio=0)
+    assert len(none.minima) >= len(critical.minima)
+    with pytest.raises(isomatch.InputError):
+        isomatch.critical_points(mesh, np.full(len(mesh.vertices), np.nan))
+    with pytest.raises(isomatch.InputError):
+        isomatch.critical_points(mesh, f[:10, 1])
+    with pytest.raises(isomatch.ParameterError):
+        isomatch.critical_points(mesh, f[:, 1], epsilon_ratio=-1)
+    esig = isomatch.build_esig(mesh, esig_surface_points=800)
+    d = esig.geodesic_distances([0, 5])
+    assert d.shape == (2, len(mesh.vertices)) and d[0, 0] == 0 and d[1, 5] == 0
+    # Across the torus from vertex 0 (u = 0, outer equator) to u = pi: about half the outer circle.
+    # Vertex 0 is on the outer equator (R + r = 1.5): its antipode is 3 away in space, and every
+    # point is reached by half the outer equator and half the tube: pi (R + r) + pi r.
+    assert 3.0 < d[0].max() < 2 * np.pi
+    assert d[0, 5] == pytest.approx(d[1, 0], rel=0.05)
+    with pytest.raises(isomatch.ParameterError):
+        esig.geodesic_distances([len(mesh.vertices)])
+
+
+def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tmp_path):
+    descriptors = {}
+    for name in ("torus_thin", "torus_bumpy"):
+        d = isomatch.describe(isomatch.read_mesh(meshes[name]), **SMALL)
+        d.save(tmp_path / f"{name}_python.isod")
+        tool("describe", meshes[name], "-o", tmp_path / f"{name}_tool.isod", *SMALL_OPTIONS)
+        assert (tmp_path / f"{name}_python.isod").read_bytes() == (tmp_path / f"{name}_tool.isod").read_bytes()
+        descriptors[name] = d
+    a, b = descriptors["torus_thin"], descriptors["torus_bumpy"]
+    assert a.name == "torus_thin" and a.pssd.shape == (12, 14) and a.reference_geodesics.shape == (12, 12)
+    assert a.parameters["refs"] == 12 and a.parameters["sampling"] == "ours"
+    for method in ("bgm", "fv"):
+        expected = json.loads(tool("match", tmp_path / "torus_thin_tool.isod", tmp_path / "torus_bumpy_tool.isod",
+                                   "--method", method, "--json").stdout)["dissimilarity"]
+        assert isomatch.dissimilarity(a, b, method=method) == expected
+    assert isomatch.dissimilarity(a, a) == 0
+    pairs = isomatch.correspondence(a, b)
+    assert sorted(pairs.tolist()) == list(range(12))
+    # A descriptor written by the tool reads back into the same arrays.
+    c = isomatch.load_descriptor(tmp_path / "torus_thin_tool.isod")
+    np.testing.assert_array_equal(c.pssd, a.pssd)
+    np.testing.assert_array_equal(c.samples, a.samples)
+
+
+def test_parameters_keywords_and_errors(meshes):
+    mesh = isomatch.read_mesh(meshes["torus_small"])
+    defaults = isomatch.descriptor_parameters()
+    assert defaults["refs"] == 100 and defaults["bins"] == 20 and defaults["sampling"] == "ours"
+    a = isomatch.describe(mesh, **SMALL)
+    assert a.parameters == dict(defaults, **SMALL)
+    with pytest.raises(isomatch.InputError, match="sampling"):
+        isomatch.describe(mesh, sampling="best")
+    with pytest.raises(isomatch.InputError, match="refs"):
+        isomatch.describe(mesh, refs=-1)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'colour'"):
+        isomatch.describe(mesh, colour="red")
+    b = isomatch.describe(mesh, **dict(SMALL, refs=13))
+    with pytest.raises(isomatch.InputError, match="different parameters"):
+        isomatch.dissimilarity(a, b)
+    with pytest.raises(isomatch.ParameterError):
+        isomatch.dissimilarity(a, a, method="best")
+
+
+def test_database_equals_the_tool(meshes, tool, tmp_path):
+    tool("index", *meshes.values(), "-o", tmp_path / "tool_db", *SMALL_OPTIONS)
+    db = isomatch.Database(tmp_path / "python_db", **SMALL)
+    for path in meshes.values():
+        db.add(isomatch.read_mesh(path))
+    assert db.names == sorted(meshes) and len(db) == len(meshes) and "torus_thin" in db
+    for name in db.names:
+        assert (tmp_path / "python_db" / f"{name}.isod").read_bytes() == (tmp_path / "tool_db" / f"{name}.isod").read_bytes()
+    for method in ("bgm", "fv"):
+        tool("distances", tmp_path / "tool_db", "--method", method, "-o", tmp_path / f"{method}.csv")
+        rows = [line.split(",") for line in (tmp_path / f"{method}.csv").read_text().splitlines()]
+        expected = np.array([[float(x) for x in row[1:]] for row in rows[1:]])
+        np.testing.assert_array_equal(db.distances(method=method), expected)
+    query = db.query(isomatch.read_mesh(meshes["torus_bumpy"]), top=3)
+    assert len(query) == 3 and query[0] == ("torus_bumpy", 0.0)
+    expected = json.loads(tool("query", tmp_path / "tool_db", meshes["torus_bumpy"], "--top", 3, "--json").stdout)
+    assert query == [(r["name"], r["dissimilarity"]) for r in expected["results"]]
+    # Opening with other parameters is refused, with the library's message.
+    with pytest.raises(isomatch.ParameterError, match="refs=13"):
+        isomatch.Database(tmp_path / "python_db", **dict(SMALL, refs=13))
+    assert isomatch.Database(tmp_path / "python_db").parameters == db.parameters
+
+
+def test_evaluate_equals_the_tool(meshes, tool, tmp_path):
+    tool("index", *meshes.values(), "-o", tmp_path / "db", *SMALL_OPTIONS)
+    tool("distances", tmp_path / "db", "-o", tmp_path / "m.csv")
+    names = sorted(meshes)
+    labels = ["bumpy" if "bumpy" in n else "plain" for n in names]
+    (tmp_path / "classes.csv").write_text("shape,kind\n" + "".join(f"{n},{l}\n" for n, l in zip(names, labels)))
+    expected = json.loads(tool("evaluate", tmp_path / "m.csv", "--classes", tmp_path / "classes.csv", "--json").stdout)
+    measures = isomatch.evaluate(isomatch.Database(tmp_path / "db").distances(), labels)
+    assert measures == expected
+    with pytest.raises(isomatch.InputError):
+        isomatch.evaluate(np.zeros((3, 3)), ["a", "b"])
+
+
+def test_gil_is_released_during_describe(meshes):
+    """While one thread is inside describe(), another runs Python code (it could not if the GIL were held)."""
+    mesh = isomatch.read_mesh(meshes["torus_wide"])
+    window = {}
+
+    def work():
+        window["start"] = time.monotonic()
+        isomatch.describe(mesh, esig_points=4000)
+        window["end"] = time.monotonic()
+
+    thread = threading.Thread(target=work)
+    ticks = []
+    thread.start()
+    while thread.is_alive():
+        ticks.append(time.monotonic())
+        time.sleep(0.001)
+    thread.join()
+    # Ticks well inside the call (its first and last 20% left out: argument conversion, result).
+    length = window["end"] - window["start"]
+    inside = [t for t in ticks if window["start"] + 0.2 * length < t < window["end"] - 0.2 * length]
+    assert length > 0.05 and len(inside) >= 5, (length, len(inside))
+
+
+def test_docstrings_and_stubs():
+    for name in ("read_mesh", "spectrum", "critical_points", "build_esig", "describe", "load_descriptor",
+                 "dissimilarity", "correspondence", "evaluate", "Database", "Mesh", "Descriptor"):
+        assert getattr(isomatch, name).__doc__, name
+    assert "refs = 100" in isomatch.describe.__doc__
+    signature = inspect.signature(isomatch.describe)
+    assert signature.parameters["bins"].default == 20
+    # The stub declares every descriptor keyword with the library's default.
+    stub = ast.parse(open(os.path.join(os.path.dirname(isomatch.__file__), "__init__.pyi")).read())
+    describe = next(n for n in stub.body if isinstance(n, ast.FunctionDef) and n.name == "describe")
+    declared = {a.arg: ast.literal_eval(d) for a, d in zip(describe.args.kwonlyargs, describe.args.kw_defaults)}
+    assert declared == isomatch.descriptor_parameters()
