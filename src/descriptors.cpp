@@ -6,6 +6,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <boost/crc.hpp>
+#if defined(ISOMATCH_HAS_TBB)
+#include <tbb/parallel_invoke.h>
+#endif
 
 #include <chrono>
 #include <cmath>
@@ -121,15 +124,31 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   Spectrum_options spectrum_options;
   spectrum_options.number_of_eigenfunctions = std::min<int>(p.number_of_eigenfunctions, static_cast<int>(mesh.number_of_vertices()));
   spectrum_options.lumped_mass = p.lumped_mass;
-  a.spectrum = laplace_beltrami_spectrum(mesh, spectrum_options);
-  const Clock::time_point t1 = Clock::now();
-
   Esig_options esig_options;
   esig_options.surface_points = p.esig_surface_points;
   esig_options.use_mesh_vertices = p.esig_use_mesh_vertices;
   esig_options.neighbors = p.esig_neighbors;
   esig_options.seed = p.seed;
-  a.graph = build_esig(mesh, esig_options);
+  // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
+  // with TBB the two are computed at once (one core each on two cores; describe michael0 in
+  // about the time of the longer one). Neither reads the other's data, so the results are the
+  // same bits as one after the other.
+  auto compute_spectrum = [&] {
+    const Clock::time_point start = Clock::now();
+    a.spectrum = laplace_beltrami_spectrum(mesh, spectrum_options);
+    descriptor.timings.spectrum = seconds(start, Clock::now());
+  };
+  auto compute_esig = [&] {
+    const Clock::time_point start = Clock::now();
+    a.graph = build_esig(mesh, esig_options);
+    descriptor.timings.esig = seconds(start, Clock::now());
+  };
+#if defined(ISOMATCH_HAS_TBB)
+  tbb::parallel_invoke(compute_spectrum, compute_esig);
+#else
+  compute_spectrum();
+  compute_esig();
+#endif
   const Clock::time_point t2 = Clock::now();
 
   const Sampling_options sampling = sampling_options(p);
@@ -154,8 +173,6 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   descriptor.eigenvalues = a.spectrum.eigenvalues;
   const Clock::time_point t5 = Clock::now();
 
-  descriptor.timings.spectrum = seconds(t0, t1);
-  descriptor.timings.esig = seconds(t1, t2);
   descriptor.timings.critical_points = seconds(t2, t3);
   descriptor.timings.sampling = seconds(t3, t4);
   descriptor.timings.descriptors = seconds(t4, t5);

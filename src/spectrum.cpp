@@ -152,19 +152,33 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
     permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
     Shift_invert_operator op(cholesky, permuted_mass);
 
-    // A guard of extra Ritz pairs steadies convergence at the end of the wanted range.
+    // A guard of extra Ritz pairs steadies convergence at the end of the wanted range. A Krylov
+    // space of 3 nev (at least nev + 16) converges in one or two restarts on TOSCA and the
+    // synthetic shapes; 2 nev + 1 needed three to four, at more operator applications in all
+    // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
     const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
-    const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(2 * nev + 1, nev + 16));
+    const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
     auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
     Eigen::VectorXd nu = solver.eigenvalues();  // descending
     Eigen::MatrixXd g = solver.eigenvectors();
 
     // Multiplicity check: the largest nu orthogonal to everything found must not beat the
     // k-th one; otherwise Lanczos missed a copy of a repeated eigenvalue. Add it and look again.
+    // A coarse search first (tolerance 1e-4, 10 vectors: half the operator applications):
+    // without a missed copy the largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k
+    // for k = 5 and 0.64 nu_k for k = 11 on michael0), and the check ends there. Only a
+    // candidate above half of nu_k is searched again at full accuracy, which gives exactly the
+    // eigenpair the full search alone gives.
+    Spectrum_options screening = options;
+    screening.tolerance = std::max(options.tolerance, 1e-4);
     for (int round = 0; round < k; ++round) {
       if (g.cols() + 2 >= n) break;
       Deflated_operator deflated(op, g);
       const Eigen::Index dnev = 1;
+      const double coarse =
+          run_lanczos(deflated, dnev, std::min<Eigen::Index>(n - g.cols(), 10), screening, &spectrum.solver_iterations)
+              .eigenvalues()(0);
+      if (!(coarse > 0.5 * nu(k - 1))) break;
       const Eigen::Index dncv = std::min<Eigen::Index>(n - g.cols(), 20);
       auto search = run_lanczos(deflated, dnev, dncv, options, &spectrum.solver_iterations);
       const double candidate = search.eigenvalues()(0);

@@ -42,6 +42,8 @@ struct Descriptor_parameters {
 };
 
 /// Wall-clock seconds of each extraction stage (not stored in files: they are not reproducible).
+/// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
+/// than the sum of the stages.
 struct Stage_timings {
   double spectrum = 0, critical_points = 0, esig = 0, sampling = 0, descriptors = 0, total = 0;
 };
