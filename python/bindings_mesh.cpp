@@ -131,30 +131,31 @@ void bind_mesh(py::module_& m) {
       "Reads and validates an OFF, PLY, OBJ or STL file, optionally .xz or .gz compressed. Raises\n"
       "InputError (or InvalidMeshError) naming the file and the problem.");
 
-  m.def("spectrum", [](const Python_mesh& mesh, int number_of_eigenfunctions, bool lumped_mass) {
+  m.def("spectrum", [](const Python_mesh& mesh, int k, bool lumped) {
         auto spectrum = std::make_unique<Spectrum>();
         {
           py::gil_scoped_release release;
           *spectrum = laplace_beltrami_spectrum(
-              mesh.mesh, parameters::number_of_eigenfunctions(number_of_eigenfunctions).lumped_mass(lumped_mass));
+              mesh.mesh, parameters::number_of_eigenfunctions(k).lumped_mass(lumped));
         }
         const Spectrum* s = spectrum.get();
         py::capsule owner(spectrum.release(), [](void* p) { delete static_cast<Spectrum*>(p); });
         // Views into the Spectrum, which the capsule owns: no copy of the eigenfunctions.
-        const auto k = static_cast<py::ssize_t>(s->eigenvalues.size());
+        const auto count = static_cast<py::ssize_t>(s->eigenvalues.size());
         const auto rows = static_cast<py::ssize_t>(s->eigenfunctions.rows());
         const auto size = static_cast<py::ssize_t>(sizeof(double));
-        py::array eigenvalues(py::dtype::of<double>(), std::vector<py::ssize_t>{k}, std::vector<py::ssize_t>{size},
+        py::array eigenvalues(py::dtype::of<double>(), std::vector<py::ssize_t>{count}, std::vector<py::ssize_t>{size},
                               s->eigenvalues.data(), owner);
-        py::array eigenfunctions(py::dtype::of<double>(), std::vector<py::ssize_t>{rows, k},
+        py::array eigenfunctions(py::dtype::of<double>(), std::vector<py::ssize_t>{rows, count},
                                  std::vector<py::ssize_t>{size, rows * size}, s->eigenfunctions.data(), owner);
         return py::make_tuple(eigenvalues, eigenfunctions);
-      }, py::arg("mesh"), py::arg("number_of_eigenfunctions") = 11, py::arg("lumped_mass") = false,
-      "The k = number_of_eigenfunctions smallest eigenpairs of the Laplace-Beltrami operator (cotangent\n"
-      "stiffness, consistent or lumped linear-FEM mass; isomatch::laplace_beltrami_spectrum):\n"
-      "eigenvalues (k,) ascending from 0, eigenfunctions (n, k) B-orthonormal, column i for eigenvalue i.\n"
-      "The default k = 11 is that of `isomatch spectrum` (ShapeDNA's eigenvalues 2..11).\n"
-      "Raises ParameterError for k out of range, SolverError if the iteration does not converge.");
+      }, py::arg("mesh"), py::arg("k") = 11, py::arg("lumped") = false,
+      "The k smallest eigenpairs of the Laplace-Beltrami operator (cotangent stiffness, consistent or,\n"
+      "with lumped, diagonal linear-FEM mass; isomatch::laplace_beltrami_spectrum with\n"
+      "number_of_eigenfunctions = k): eigenvalues (k,) ascending from 0, eigenfunctions (n, k)\n"
+      "B-orthonormal, column i for eigenvalue i. Keywords and defaults are those of `isomatch spectrum`\n"
+      "(--k 11, --lumped). Raises ParameterError for k out of range, SolverError if the iteration does\n"
+      "not converge.");
 
   py::class_<Critical_points>(m, "CriticalPoints", "The classification of every vertex for one field (isomatch::Critical_points).")
       .def_property_readonly("types", [](const Critical_points& c) {

@@ -102,13 +102,13 @@ def test_exception_hierarchy():
 def test_spectrum_equals_the_library(meshes, tool):
     mesh = isomatch.read_mesh(meshes["torus_bumpy"])
     for lumped in (False, True):
-        eigenvalues, eigenfunctions = isomatch.spectrum(mesh, 11, lumped_mass=lumped)
+        eigenvalues, eigenfunctions = isomatch.spectrum(mesh, k=11, lumped=lumped)
         expected = json.loads(tool("spectrum", meshes["torus_bumpy"], "--k", 11, "--json",
                                    *(["--lumped"] if lumped else [])).stdout)["eigenvalues"]
         assert eigenvalues.tolist() == expected  # to the bit: the tool prints shortest round-trip numbers
         assert eigenfunctions.shape == (len(mesh.vertices), 11)
     with pytest.raises(isomatch.ParameterError):
-        isomatch.spectrum(mesh, number_of_eigenfunctions=0)
+        isomatch.spectrum(mesh, k=0)
 
 
 def test_critical_points_and_esig(meshes):
