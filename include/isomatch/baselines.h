@@ -5,8 +5,8 @@
 //                        matching;
 //   Osada02 G2           one global histogram of the geodesic distances between sample points,
 //                        L1 distance;
-//   Hamza03              the distribution over the sample points of their mean squared geodesic
-//                        distance to the others, Jensen-Shannon divergence.
+//   Hamza03              the distribution over the sample points of their root mean squared
+//                        geodesic distance to the others, Jensen-Shannon divergence.
 // The geodesic baselines take the |Q| x |Q| geodesic distance matrix of a sample set, so that one
 // eSIG and any of the three samplings of Table 2 (ours, FPS, uniform) can feed all of them.
 // Memoli05 (Gromov-Hausdorff) is not implemented (see the README).

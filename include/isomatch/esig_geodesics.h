@@ -101,7 +101,7 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options);
  *
  * Nodes: `esig_surface_points` points spread evenly over the surface (uniform random candidates
  * by area, four times too many, thinned by weighted sample elimination to a blue-noise set; the
- * nodes are numbered along a Morton curve), plus the mesh vertices if `esig_use_mesh_vertices`.
+ * nodes are numbered by face, then in order of generation), plus the mesh vertices if `esig_use_mesh_vertices`.
  * The sphere of influence of a node has as radius r the distance to its k-th nearest node; two
  * nodes whose spheres intersect (|p_i - p_j| <= r_i + r_j) are joined by an edge of weight
  * |p_i - p_j|, unless the edge is
