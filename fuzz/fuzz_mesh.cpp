@@ -31,7 +31,8 @@ void check_mesh(Mesh& mesh, const Mesh_report& report, std::size_t expected_comp
   ISOMATCH_FUZZ_CHECK(mesh.number_of_faces() > 0, "an accepted mesh has faces");
   ISOMATCH_FUZZ_CHECK(CGAL::is_valid_polygon_mesh(mesh), "valid halfedge structure");
   ISOMATCH_FUZZ_CHECK(CGAL::is_triangle_mesh(mesh), "triangles only");
-  ISOMATCH_FUZZ_CHECK(mesh.number_of_vertices() <= report.input_vertices, "validation adds no vertex");
+  ISOMATCH_FUZZ_CHECK(mesh.number_of_vertices() <= report.input_vertices + report.split_non_manifold_vertices,
+                      "validation adds no vertex but the copies that split non-manifold ones");
   for (Mesh::Vertex_index v : mesh.vertices()) {
     ISOMATCH_FUZZ_CHECK(!mesh.is_isolated(v), "no isolated vertex");
     ISOMATCH_FUZZ_CHECK(!PMP::is_non_manifold_vertex(v, mesh), "manifold vertex");

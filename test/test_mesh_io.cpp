@@ -131,13 +131,13 @@ Mesh read_valid(const std::string& path, Mesh_report* report = nullptr, bool kee
   return mesh;
 }
 
-/// read_mesh must throw exactly `Expected` (Invalid_mesh_error for a mesh that was read but is
-/// unusable, Input_error but not Invalid_mesh_error for a file that could not be read), with a
-/// message that names the file and contains `problem`.
+/// read_mesh (with `strict` or not) must throw exactly `Expected` (Invalid_mesh_error for a mesh
+/// that was read but is unusable, Input_error but not Invalid_mesh_error for a file that could
+/// not be read), with a message that names the file and contains `problem`.
 template <typename Expected>
-void expect_error(const std::string& path, const std::string& problem) {
+void expect_error(const std::string& path, const std::string& problem, bool strict = false) {
   try {
-    read_mesh(path);
+    read_mesh(path, nullptr, parameters::strict(strict));
     BOOST_ERROR(path << ": read_mesh accepted the file, expected an error about '" << problem << "'");
   } catch (const Input_error& e) {
     const std::string message = e.what();
@@ -504,17 +504,19 @@ BOOST_AUTO_TEST_CASE(non_finite_coordinates) {
 // Validation: errors
 // ------------------------------------------------------------------------------------------
 
-BOOST_AUTO_TEST_CASE(degenerate_faces_are_errors) {
+// Without `strict` these defects are repaired: test_mesh_repair.cpp.
+BOOST_AUTO_TEST_CASE(degenerate_faces_are_errors_when_strict) {
   Temporary_folder folder("mesh_io");
   // Collinear corners, inside an otherwise fine square.
   write_bytes(folder.file("zero_area.off"),
               "OFF\n5 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 0 0\n3 0 1 2\n3 0 2 3\n3 0 1 4\n");
-  expect_error<Invalid_mesh_error>(folder.file("zero_area.off"), "1 zero-area triangle (first: triangle 2");
+  expect_error<Invalid_mesh_error>(folder.file("zero_area.off"), "1 zero-area triangle (first: triangle 2", true);
   // Two copies of one point are merged first, which makes the face degenerate.
   write_bytes(folder.file("zero_area_by_merge.off"), "OFF\n4 1 0\n0 0 0\n1 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n");
-  expect_error<Invalid_mesh_error>(folder.file("zero_area_by_merge.off"), "degenerate");
+  expect_error<Invalid_mesh_error>(folder.file("zero_area_by_merge.off"), "degenerate", true);
   write_bytes(folder.file("repeated_corner.off"), "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 1\n");
-  expect_error<Invalid_mesh_error>(folder.file("repeated_corner.off"), "face 1 is degenerate (zero area: it uses one vertex twice)");
+  expect_error<Invalid_mesh_error>(folder.file("repeated_corner.off"), "face 1 is degenerate (zero area: it uses one vertex twice)",
+                                   true);
   write_bytes(folder.file("no_faces.off"), "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
   expect_error<Invalid_mesh_error>(folder.file("no_faces.off"), "no faces");
   write_bytes(folder.file("no_vertices.off"), "OFF\n0 0 0\n");
@@ -524,16 +526,16 @@ BOOST_AUTO_TEST_CASE(degenerate_faces_are_errors) {
   expect_error<Invalid_mesh_error>(folder.file("flat_pentagon.off"), "face 0");
 }
 
-BOOST_AUTO_TEST_CASE(non_manifold_edge_is_an_error) {
+BOOST_AUTO_TEST_CASE(non_manifold_edge_is_an_error_when_strict) {
   Temporary_folder folder("mesh_io");
   // Three triangles on the edge (0, 1).
   write_bytes(folder.file("fin.off"),
               "OFF\n5 3 0\n0 0 0\n1 0 0\n0.5 1 0\n0.5 -1 0\n0.5 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n");
-  expect_error<Invalid_mesh_error>(folder.file("fin.off"), "non-manifold edge between vertices 0");
-  expect_error<Invalid_mesh_error>(folder.file("fin.off"), "(in 3 faces)");
+  expect_error<Invalid_mesh_error>(folder.file("fin.off"), "non-manifold edge between vertices 0", true);
+  expect_error<Invalid_mesh_error>(folder.file("fin.off"), "(in 3 faces)", true);
 }
 
-BOOST_AUTO_TEST_CASE(non_manifold_vertex_is_an_error) {
+BOOST_AUTO_TEST_CASE(non_manifold_vertex_is_an_error_when_strict) {
   Temporary_folder folder("mesh_io");
   // Two closed cones (square pyramids with their base) touching at their apex, vertex 0.
   std::vector<std::array<double, 3>> points = {{0, 0, 0}};
@@ -550,15 +552,15 @@ BOOST_AUTO_TEST_CASE(non_manifold_vertex_is_an_error) {
                              : std::vector<std::size_t>{base + 3, base + 2, base + 1, base});
   }
   write_bytes(folder.file("cones.off"), off_text(points, faces));
-  expect_error<Invalid_mesh_error>(folder.file("cones.off"), "non-manifold vertex");
+  expect_error<Invalid_mesh_error>(folder.file("cones.off"), "non-manifold vertex", true);
   // The same with one cone turned inside out: now the orientation step meets the vertex first.
   for (std::size_t f = 5; f < faces.size(); ++f) std::reverse(faces[f].begin(), faces[f].end());
   faces[0] = {0, faces[0][2], faces[0][1]};  // and one face of the other flipped, to force reorientation
   write_bytes(folder.file("cones_flipped.off"), off_text(points, faces));
-  expect_error<Invalid_mesh_error>(folder.file("cones_flipped.off"), "non-manifold vertex 0 (0, 0, 0)");
+  expect_error<Invalid_mesh_error>(folder.file("cones_flipped.off"), "non-manifold vertex 0 (0, 0, 0)", true);
   // Two open triangles sharing one corner (a bow tie).
   write_bytes(folder.file("bowtie.off"), "OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n-1 0 0\n-1 -1 0\n3 0 1 2\n3 0 3 4\n");
-  expect_error<Invalid_mesh_error>(folder.file("bowtie.off"), "non-manifold vertex 0");
+  expect_error<Invalid_mesh_error>(folder.file("bowtie.off"), "non-manifold vertex 0", true);
 }
 
 BOOST_AUTO_TEST_CASE(non_orientable_strip_is_an_error) {
@@ -580,6 +582,7 @@ BOOST_AUTO_TEST_CASE(non_orientable_strip_is_an_error) {
   }
   write_bytes(folder.file("moebius.off"), off_text(points, faces));
   expect_error<Invalid_mesh_error>(folder.file("moebius.off"), "non-orientable");
+  expect_error<Invalid_mesh_error>(folder.file("moebius.off"), "non-orientable", true);
 }
 
 // ------------------------------------------------------------------------------------------

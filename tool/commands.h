@@ -7,6 +7,7 @@
 #include "command_line.h"
 
 #include <isomatch/descriptors.h>
+#include <isomatch/mesh_io.h>
 
 #include <string>
 
@@ -36,8 +37,15 @@ int run_evaluate(int argc, char** argv);
 /// --max-samples, --esig-points, --seed) applied over `base`.
 Descriptor_parameters descriptor_parameters(const Arguments& args, Descriptor_parameters base = {});
 
-/// Options every mesh-reading command accepts: --all-components.
+/// Options every mesh-reading command accepts: --all-components, --strict.
 extern const char* const mesh_reading_help;
+
+/// Reads the mesh `path` with the mesh-reading options of `args` (--all-components, --strict).
+Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_report* report = nullptr);
+
+/// The repairs of `report` on stderr, one line each, naming the file: what the user should know
+/// of a mesh that was processed although it was not clean.
+void print_repairs(const Mesh_report& report);
 
 }  // namespace tool
 }  // namespace isomatch

@@ -78,11 +78,11 @@ Descriptor_parameters descriptor_parameters(const Arguments& args, Descriptor_pa
 }
 
 int run_geodesic(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components"}, {"from", "to", "o", "esig-points", "seed"});
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, {"from", "to", "o", "esig-points", "seed"});
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("from")) throw Usage_error("--from V is required");
   Mesh_report report;
-  const Mesh mesh = read_mesh(args.positional()[0], &report, parameters::keep_all_components(args.flag("all-components")));
+  const Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);
   const std::uint32_t from = vertex_argument(args.value("from"), mesh.number_of_vertices(), "--from");
   std::vector<std::uint32_t> to;
   for (const std::string& t : args.values("to")) to.push_back(vertex_argument(t, mesh.number_of_vertices(), "--to"));
@@ -116,14 +116,16 @@ int run_geodesic(int argc, char** argv) {
 }
 
 int run_describe(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components"},
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"},
                  {"o", "refs", "bins", "sampling", "max-samples", "esig-points", "seed"});
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("o")) throw Usage_error("-o FILE.isod is required");
   const Descriptor_parameters p = descriptor_parameters(args);
   const Clock::time_point start = Clock::now();
   const std::string path = args.positional()[0];
-  const Mesh mesh = read_mesh(path, nullptr, parameters::keep_all_components(args.flag("all-components")));
+  Mesh_report report;
+  const Mesh mesh = read_mesh_argument(args, path, &report);
+  print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
     return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), p);
   });
@@ -157,7 +159,7 @@ int run_describe(int argc, char** argv) {
 }
 
 int run_export(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"all-components"},
+  Arguments args(argc, argv, 1, {"all-components", "strict"},
                  {"o", "colour", "refs", "bins", "sampling", "max-samples", "esig-points", "seed"});
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("o")) throw Usage_error("-o OUT.ply is required");
@@ -166,7 +168,9 @@ int run_export(int argc, char** argv) {
   if (colour != "voronoi" && colour != "eigenfunction" && colour != "critical")
     throw Usage_error("--colour expects voronoi, eigenfunction or critical, got '" + colour + "'");
   const Descriptor_parameters p = descriptor_parameters(args);
-  Mesh mesh = read_mesh(args.positional()[0], nullptr, parameters::keep_all_components(args.flag("all-components")));
+  Mesh_report report;
+  Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);
+  print_repairs(report);
   const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
   Shape_analysis analysis;
   const Shape_descriptor descriptor =

@@ -22,10 +22,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_report* report) {
-  return read_mesh(path, report, parameters::keep_all_components(args.flag("all-components")));
-}
-
 /// A per-vertex field file: one finite number per line (blank lines and # comments skipped).
 std::vector<double> read_field_file(const std::string& path, std::size_t expected) {
   std::ifstream in(path);
@@ -53,10 +49,21 @@ std::vector<double> read_field_file(const std::string& path, std::size_t expecte
 
 }  // namespace
 
-const char* const mesh_reading_help = "--all-components keeps every connected component (default: the largest)";
+const char* const mesh_reading_help =
+    "--all-components keeps every connected component (default: the largest); --strict refuses non-manifold "
+    "and zero-area or needle input instead of repairing it";
+
+Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_report* report) {
+  return read_mesh(path, report,
+                   parameters::keep_all_components(args.flag("all-components")).strict(args.flag("strict")));
+}
+
+void print_repairs(const Mesh_report& report) {
+  for (const auto& change : report.changes) std::cerr << report.source << ": validation: " << change << "\n";
+}
 
 int run_info(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components"}, {});
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, {});
   args.expect_positional(1, 1, "one mesh file");
   const std::string path = args.positional()[0];
   Mesh_report report;
@@ -85,6 +92,15 @@ int run_info(int argc, char** argv) {
         .key("area").value(area)
         .key("input_vertices").value(std::uint64_t(report.input_vertices))
         .key("input_faces").value(std::uint64_t(report.input_faces))
+        .key("strict").value(report.strict)
+        .key("repairs").begin_object()
+        .key("removed_degenerate_faces").value(std::uint64_t(report.removed_degenerate_faces))
+        .key("collapsed_edges").value(std::uint64_t(report.collapsed_edges))
+        .key("cut_non_manifold_edges").value(std::uint64_t(report.cut_non_manifold_edges))
+        .key("split_non_manifold_vertices").value(std::uint64_t(report.split_non_manifold_vertices))
+        .key("dropped_component_vertices").value(std::uint64_t(report.dropped_component_vertices))
+        .key("repaired_area_change").value(report.repaired_area_change)
+        .end_object()
         .key("changes").begin_array();
     for (const auto& change : report.changes) json.value(change);
     json.end_array().end_object();
@@ -101,7 +117,7 @@ int run_info(int argc, char** argv) {
 }
 
 int run_spectrum(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "lumped", "all-components"}, {"k"});
+  Arguments args(argc, argv, 1, {"json", "lumped", "all-components", "strict"}, {"k"});
   args.expect_positional(1, 1, "one mesh file");
   const Clock::time_point start = Clock::now();
   const int k = static_cast<int>(args.integer("k", 11, 1, 100000));
@@ -133,7 +149,7 @@ int run_spectrum(int argc, char** argv) {
 }
 
 int run_critical(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components"},
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"},
                  {"eigenfunctions", "function", "epsilon", "simplification"});
   args.expect_positional(1, 1, "one mesh file");
   if (args.has("function") && args.has("eigenfunctions"))

@@ -129,9 +129,12 @@ std::vector<std::string> collect_mesh_paths(const std::vector<std::string>& inpu
 }
 
 /// A mesh (described with `parameters`) or an .isod file (read as is).
-Shape_descriptor descriptor_argument(const std::string& path, const Descriptor_parameters& parameters) {
+Shape_descriptor descriptor_argument(const Arguments& args, const std::string& path,
+                                     const Descriptor_parameters& parameters) {
   if (is_descriptor_file(path)) return read_descriptor(path);
-  const Mesh mesh = read_mesh(path);
+  Mesh_report report;
+  const Mesh mesh = read_mesh_argument(args, path, &report);
+  print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
     return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
   });
@@ -210,7 +213,7 @@ std::string percent(double fraction) {
 }  // namespace
 
 int run_index(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json"}, with_descriptor_options({"o", "jobs", "shard"}));
+  Arguments args(argc, argv, 1, {"json", "strict"}, with_descriptor_options({"o", "jobs", "shard"}));
   if (args.positional().empty()) throw Usage_error("expected mesh files, folders or @lists of meshes");
   if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
   const Clock::time_point start = Clock::now();
@@ -257,7 +260,7 @@ int run_index(int argc, char** argv) {
       const std::size_t k = todo[t];
       const Clock::time_point mesh_start = Clock::now();
       try {
-        const Mesh mesh = read_mesh(paths[k]);
+        const Mesh mesh = read_mesh(paths[k], nullptr, parameters::strict(args.flag("strict")));
         Shape_descriptor descriptor = about_file(paths[k], [&] {
           return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
         });
@@ -328,7 +331,7 @@ int run_merge(int argc, char** argv) {
 }
 
 int run_match(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json"}, with_descriptor_options({"method", "correspondence"}));
+  Arguments args(argc, argv, 1, {"json", "strict"}, with_descriptor_options({"method", "correspondence"}));
   args.expect_positional(2, 2, "two meshes or .isod files");
   const Matching_method method = method_argument(args);
   if (args.has("correspondence") && method != Matching_method::bipartite)
@@ -344,8 +347,8 @@ int run_match(int argc, char** argv) {
   if (b_stored) b = read_descriptor(path_b);
   const Descriptor_parameters parameters =
       descriptor_parameters(args, a_stored ? a.parameters : b_stored ? b.parameters : Descriptor_parameters());
-  if (!a_stored) a = descriptor_argument(path_a, parameters);
-  if (!b_stored) b = descriptor_argument(path_b, parameters);
+  if (!a_stored) a = descriptor_argument(args, path_a, parameters);
+  if (!b_stored) b = descriptor_argument(args, path_b, parameters);
 
   const Clock::time_point start = Clock::now();
   Bipartite_matching matching;
@@ -391,7 +394,7 @@ int run_match(int argc, char** argv) {
 }
 
 int run_query(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json"}, {"method", "top", "jobs"});
+  Arguments args(argc, argv, 1, {"json", "strict"}, {"method", "top", "jobs"});
   args.expect_positional(2, 2, "a database folder and a mesh or .isod file");
   const Matching_method method = method_argument(args);
   const long top = args.integer("top", 1000000000, 1, 1000000000);
@@ -399,7 +402,7 @@ int run_query(int argc, char** argv) {
   const std::string folder = args.positional()[0], query_path = args.positional()[1];
   const Descriptor_database database = Descriptor_database::open(folder);
   const std::vector<Shape_descriptor> descriptors = load_database(database);
-  const Shape_descriptor query = descriptor_argument(query_path, database.parameters());
+  const Shape_descriptor query = descriptor_argument(args, query_path, database.parameters());
   std::vector<Ranked_shape> ranking = rank_database(query, descriptors, method, jobs);
   if (static_cast<unsigned long>(top) < ranking.size()) ranking.resize(static_cast<std::size_t>(top));
 

@@ -11,9 +11,9 @@ namespace {
 using isomatch::tool::Command;
 
 const Command commands[] = {
-    {"info", isomatch::tool::run_info, "info MESH [--all-components] [--json]: size, topology, what validation changed"},
+    {"info", isomatch::tool::run_info, "info MESH [--all-components] [--strict] [--json]: size, topology, what validation changed"},
     {"spectrum", isomatch::tool::run_spectrum,
-     "spectrum MESH [--k N] [--lumped] [--all-components] [--json]: Laplace-Beltrami eigenvalues"},
+     "spectrum MESH [--k N] [--lumped] [--all-components] [--strict] [--json]: Laplace-Beltrami eigenvalues"},
     {"critical", isomatch::tool::run_critical,
      "critical MESH [--eigenfunctions 2-5] [--function FILE] [--epsilon E] [--simplification persistence|paper|none] "
      "[--json]: critical points of eigenfunctions or of a per-vertex field"},
@@ -21,7 +21,7 @@ const Command commands[] = {
      "geodesic MESH --from V [--to V ...] [-o FILE] [--esig-points N] [--seed S] [--json]: eSIG geodesic distances "
      "from mesh vertex V"},
     {"describe", isomatch::tool::run_describe,
-     "describe MESH -o FILE.isod [--refs R] [--bins B] [--sampling ours|fps|uniform] [--max-samples N] "
+     "describe MESH -o FILE.isod [--strict] [--refs R] [--bins B] [--sampling ours|fps|uniform] [--max-samples N] "
      "[--esig-points N] [--seed S] [--json]: extract the shape descriptor"},
     {"export", isomatch::tool::run_export,
      "export MESH -o OUT.ply [--colour voronoi|eigenfunction|critical] [descriptor options]: PLY of every stage for "

@@ -79,16 +79,35 @@ void merge_duplicate_points(Polygon_soup& soup, Mesh_report& report) {
 
 /// Polygons with more than three corners are split by ear clipping in the plane of their Newell
 /// normal (quadrilaterals along the shorter diagonal); a corner used twice is a zero-area face.
-std::vector<Triangle> triangulate(const Polygon_soup& soup, const std::string& source, Mesh_report& report) {
+std::vector<Triangle> triangulate(const Polygon_soup& soup, const std::string& source, bool strict,
+                                  Mesh_report& report) {
   std::vector<Triangle> triangles;
   triangles.reserve(soup.polygons.size());
+  std::vector<std::size_t> without_repeats;
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
-    const auto& polygon = soup.polygons[f];
-    std::vector<std::size_t> sorted = polygon;
+    const std::vector<std::size_t>* corners = &soup.polygons[f];
+    std::vector<std::size_t> sorted = *corners;
     std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-      throw Invalid_mesh_error(source + ": face " + std::to_string(f) +
-                               " is degenerate (zero area: it uses one vertex twice)");
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+      if (strict)
+        throw Invalid_mesh_error(source + ": face " + std::to_string(f) +
+                                 " is degenerate (zero area: it uses one vertex twice)");
+      // A corner repeated in a row (an edge of length zero, often a merged duplicate point) is
+      // dropped; a polygon that still repeats a corner, or keeps fewer than 3, has no well-defined
+      // surface and is removed.
+      without_repeats.clear();
+      for (std::size_t i = 0; i < corners->size(); ++i)
+        if ((*corners)[i] != (*corners)[(i + 1) % corners->size()]) without_repeats.push_back((*corners)[i]);
+      sorted = without_repeats;
+      std::sort(sorted.begin(), sorted.end());
+      if (without_repeats.size() < 3 || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+        ++report.removed_degenerate_faces;
+        report.repaired_area_change += polygon_area(soup, *corners);
+        continue;
+      }
+      corners = &without_repeats;
+    }
+    const auto& polygon = *corners;
     auto corner = [&](std::size_t i) { return static_cast<std::uint32_t>(polygon[i % polygon.size()]); };
     if (polygon.size() == 3) {
       triangles.push_back({corner(0), corner(1), corner(2)});
@@ -167,14 +186,91 @@ std::vector<Triangle> triangulate(const Polygon_soup& soup, const std::string& s
   return triangles;
 }
 
-/// Zero-area faces make the cotangent Laplacian undefined: reject them, saying where.
-void check_zero_area(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source) {
+/// The squared diagonal of the bounding box of the triangles' corners.
+double squared_diagonal(const Polygon_soup& soup, const std::vector<Triangle>& triangles) {
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (const auto& t : triangles)
     for (std::uint32_t v : t)
       for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], soup.points[v][c]), hi[c] = std::max(hi[c], soup.points[v][c]);
   double diagonal2 = 0;
   for (int c = 0; c < 3; ++c) diagonal2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+  return diagonal2;
+}
+
+double squared_length(const Polygon_soup& soup, std::uint32_t a, std::uint32_t b) {
+  double d = 0;
+  for (int c = 0; c < 3; ++c) d += (soup.points[a][c] - soup.points[b][c]) * (soup.points[a][c] - soup.points[b][c]);
+  return d;
+}
+
+/// A zero-area triangle (area at most 1e-14 of the squared bounding-box diagonal: the
+/// cotangent Laplacian is undefined on it), or a needle (an edge shorter than 2^-23 of the
+/// diagonal, the resolution of float coordinates: its cotangent weight, about 1/length, is
+/// rounding noise). Returns the shortest edge's corner index (0, 1, 2: edge c to c+1), or -1.
+int degenerate_edge(const Polygon_soup& soup, const Triangle& t, double diagonal2) {
+  constexpr double needle_length2 = (1.0 / (1 << 23)) * (1.0 / (1 << 23));
+  double shortest = HUGE_VAL;
+  int edge = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double l2 = squared_length(soup, t[c], t[(c + 1) % 3]);
+    if (l2 < shortest) shortest = l2, edge = c;
+  }
+  return triangle_area(soup, t) > 1e-14 * diagonal2 && shortest > needle_length2 * diagonal2 ? -1 : edge;
+}
+
+/// Removes zero-area and needle triangles by collapsing their shortest edge into its endpoint of
+/// smaller index (which keeps its position), in rounds until none is left: the collapsed
+/// triangle and its neighbour across the edge vanish, and the surface around stays a surface
+/// (a collapse that pinches it shows as a non-manifold edge or vertex, cut or split next).
+/// The collapsed vertex moves by the edge's length: zero or float noise for a needle, at most half
+/// the longest edge for a flat triangle whose third corner lies inside the opposite edge.
+void collapse_degenerate_triangles(const Polygon_soup& soup, std::vector<Triangle>& triangles, Mesh_report& report) {
+  const double diagonal2 = squared_diagonal(soup, triangles);
+  std::vector<std::uint32_t> merged_into;  // filled at the first degenerate triangle
+  auto find = [&](std::uint32_t x) {
+    while (merged_into[x] != x) x = merged_into[x] = merged_into[merged_into[x]];
+    return x;
+  };
+  double area_before = 0;
+  for (int round = 0; round < 64; ++round) {
+    bool collapsed = false;
+    for (const Triangle& t : triangles) {
+      const int edge = degenerate_edge(soup, t, diagonal2);
+      if (edge < 0) continue;
+      if (merged_into.empty()) {
+        merged_into.resize(soup.points.size());
+        std::iota(merged_into.begin(), merged_into.end(), 0u);
+        for (const Triangle& u : triangles) area_before += triangle_area(soup, u);
+      }
+      const std::uint32_t a = find(t[edge]), b = find(t[(edge + 1) % 3]);
+      if (a == b) continue;
+      merged_into[std::max(a, b)] = std::min(a, b);
+      ++report.collapsed_edges;
+      collapsed = true;
+    }
+    if (!collapsed) break;
+    std::size_t out = 0;
+    for (Triangle t : triangles) {
+      for (auto& v : t) v = find(v);
+      if (t[0] != t[1] && t[1] != t[2] && t[2] != t[0]) triangles[out++] = t;
+      else ++report.removed_degenerate_faces;
+    }
+    triangles.resize(out);
+  }
+  if (!merged_into.empty()) {
+    double area_after = 0;
+    for (const Triangle& t : triangles) area_after += triangle_area(soup, t);
+    report.repaired_area_change += std::fabs(area_after - area_before);
+  }
+  if (report.removed_degenerate_faces > 0)
+    report.changes.push_back(std::to_string(report.removed_degenerate_faces) +
+                             " zero-area or needle faces removed (" + std::to_string(report.collapsed_edges) +
+                             " edges collapsed)");
+}
+
+/// Zero-area faces make the cotangent Laplacian undefined: reject them, saying where.
+void check_zero_area(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source) {
+  const double diagonal2 = squared_diagonal(soup, triangles);
   std::size_t zero = 0, first = 0;
   for (std::size_t f = 0; f < triangles.size(); ++f)
     if (!(triangle_area(soup, triangles[f]) > 1e-14 * diagonal2) && zero++ == 0) first = f;
@@ -205,10 +301,15 @@ void remove_duplicate_faces(std::vector<Triangle>& triangles, Mesh_report& repor
   note(report, report.removed_duplicate_faces, "duplicated faces removed");
 }
 
-/// Every undirected edge must lie in at most two triangles (else: error). Returns whether the
-/// orientation is consistent, i.e. the two triangles of every interior edge traverse it in
-/// opposite directions.
-bool check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source) {
+struct Edge_check {
+  bool consistent = true;          ///< the two triangles of every interior edge traverse it in opposite directions
+  std::size_t non_manifold = 0;    ///< edges in more than two triangles
+};
+
+/// Every undirected edge must lie in at most two triangles (else: an error when `strict`, counted
+/// otherwise), and whether the orientation is consistent.
+Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source,
+                       bool strict) {
   std::vector<std::uint64_t> edges;  // (min << 32 | max) << 1 | direction
   edges.reserve(triangles.size() * 3);
   for (const auto& t : triangles)
@@ -217,20 +318,22 @@ bool check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangle
       edges.push_back((edge_key(a, b) << 1) | (a < b ? 0u : 1u));
     }
   std::sort(edges.begin(), edges.end());
-  bool consistent = true;
+  Edge_check check;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) ++j;
-    if (j - i > 2) {
+    if (j - i > 2 && !strict) {
+      ++check.non_manifold;
+    } else if (j - i > 2) {
       const std::uint32_t a = static_cast<std::uint32_t>(edges[i] >> 33), b = static_cast<std::uint32_t>((edges[i] >> 1) & 0xffffffffu);
       throw Invalid_mesh_error(source + ": non-manifold edge between vertices " + std::to_string(a) + " " +
                                point_text(soup.points[a]) + " and " + std::to_string(b) + " " +
                                point_text(soup.points[b]) + " (in " + std::to_string(j - i) + " faces)");
     }
-    if (j - i == 2 && edges[i] == edges[i + 1]) consistent = false;
+    if (j - i == 2 && edges[i] == edges[i + 1]) check.consistent = false;
     i = j;
   }
-  return consistent;
+  return check;
 }
 
 /// The first vertex whose faces do not form a single fan (faces joined through the edges at the
@@ -268,10 +371,12 @@ std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Tr
   return SIZE_MAX;
 }
 
-/// CGAL orients the soup; if it has to split vertices to do so, a vertex is non-manifold or the
-/// surface is not orientable (a Moebius strip is cut open): the fans at the vertices tell which.
-void reorient(const Polygon_soup& soup, std::vector<Triangle>& triangles, const std::string& source,
-              Mesh_report& report) {
+/// CGAL orients the soup; if it has to split vertices to do so, a vertex is non-manifold, an
+/// edge is in more than two faces, or the surface is not orientable (a Moebius strip is cut
+/// open). Unless `strict`, the split vertices (one copy per fan, the faces at a non-manifold edge
+/// in separate sheets) are the repair; a non-orientable surface is refused either way.
+void reorient(Polygon_soup& soup, std::vector<Triangle>& triangles, const std::string& source, bool strict,
+              std::size_t non_manifold_edges, Mesh_report& report) {
   std::vector<Point_3> points;
   points.reserve(soup.points.size());
   for (const auto& p : soup.points) points.emplace_back(p[0], p[1], p[2]);
@@ -280,14 +385,19 @@ void reorient(const Polygon_soup& soup, std::vector<Triangle>& triangles, const 
   for (const auto& t : triangles) polygons.push_back({t[0], t[1], t[2]});
   const std::size_t point_count = points.size();
   const bool oriented = CGAL::Polygon_mesh_processing::orient_polygon_soup(points, polygons);
-  if (points.size() != point_count) {
-    const std::size_t v = first_non_manifold_vertex(point_count, triangles);
-    if (v != SIZE_MAX)
+  const bool split = points.size() != point_count;
+  if (split) {
+    const std::size_t v = non_manifold_edges > 0 ? SIZE_MAX : first_non_manifold_vertex(point_count, triangles);
+    if (v != SIZE_MAX && strict)
       throw Invalid_mesh_error(source + ": non-manifold vertex " + std::to_string(v) + " " + point_text(soup.points[v]) +
                                ": its faces form more than one fan");
-    throw Invalid_mesh_error(source + ": the faces cannot be oriented consistently (non-orientable surface)");
+    if (v == SIZE_MAX && non_manifold_edges == 0)
+      throw Invalid_mesh_error(source + ": the faces cannot be oriented consistently (non-orientable surface)");
+    report.split_non_manifold_vertices = points.size() - point_count;
+    for (std::size_t i = point_count; i < points.size(); ++i)
+      soup.points.push_back({points[i].x(), points[i].y(), points[i].z()});
   }
-  if (!oriented || !CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
+  if ((!oriented && !split) || !CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
     throw Invalid_mesh_error(source + ": the faces cannot be oriented consistently (non-orientable surface)");
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     const Triangle flipped = {static_cast<std::uint32_t>(polygons[f][0]), static_cast<std::uint32_t>(polygons[f][1]),
@@ -296,6 +406,9 @@ void reorient(const Polygon_soup& soup, std::vector<Triangle>& triangles, const 
     triangles[f] = flipped;
   }
   note(report, report.reoriented_faces, "faces reoriented for a consistent orientation");
+  note(report, non_manifold_edges, "non-manifold edges (in more than two faces) cut into manifold sheets");
+  note(report, report.split_non_manifold_vertices,
+       "vertex copies added to split non-manifold vertices into one vertex per fan");
 }
 
 /// Components through shared vertices; by default the one of largest area is kept.
@@ -345,7 +458,8 @@ void remove_unreferenced_points(Polygon_soup& soup, std::vector<Triangle>& trian
       soup.points[used++] = soup.points[v];
     }
   const std::size_t unused = soup.points.size() - used;
-  report.removed_isolated_vertices = unused - report.dropped_component_vertices - report.merged_duplicate_points;
+  report.removed_isolated_vertices =
+      unused - report.dropped_component_vertices - report.merged_duplicate_points - report.collapsed_edges;
   note(report, report.removed_isolated_vertices, "isolated vertices removed");
   if (unused == 0) return;
   soup.points.resize(used);
@@ -436,9 +550,10 @@ Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::stri
 }  // namespace
 
 Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool keep_all_components,
-                            Mesh_report* report_out) {
+                            Mesh_report* report_out, bool strict) {
   Mesh_report report;
   report.source = source;
+  report.strict = strict;
   report.input_vertices = soup.points.size();
   report.input_faces = soup.polygons.size();
   if (soup.points.empty()) throw Invalid_mesh_error(source + ": the mesh has no vertices");
@@ -460,13 +575,21 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
   }
 
   merge_duplicate_points(soup, report);
-  std::vector<Triangle> triangles = triangulate(soup, source, report);
-  check_zero_area(soup, triangles, source);
+  std::vector<Triangle> triangles = triangulate(soup, source, strict, report);
+  if (!strict) collapse_degenerate_triangles(soup, triangles, report);
+  check_zero_area(soup, triangles, source);  // after the repair: none is left, unless its rounds ran out
   remove_duplicate_faces(triangles, report);
-  bool consistent = check_edges(soup, triangles, source);
-  if (!consistent) reorient(soup, triangles, source, report);
+  const Edge_check edges = check_edges(soup, triangles, source, strict);
+  report.cut_non_manifold_edges = edges.non_manifold;
+  // A strict reading finds non-manifold vertices while building the halfedges; a repairing one
+  // looks before, to split them with the soup orientation.
+  if (!edges.consistent || edges.non_manifold > 0 ||
+      (!strict && first_non_manifold_vertex(soup.points.size(), triangles) != SIZE_MAX))
+    reorient(soup, triangles, source, strict, edges.non_manifold, report);
   keep_components(soup, triangles, keep_all_components, report);
   remove_unreferenced_points(soup, triangles, report);
+  if (triangles.empty())
+    throw Invalid_mesh_error(source + ": no face is left after removing the zero-area ones (the surface has no area)");
 
   internal::Triangle_arrays arrays;
   arrays.points = std::move(soup.points);

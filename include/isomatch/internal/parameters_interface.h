@@ -29,6 +29,7 @@ ISOMATCH_add_named_parameter(number_of_reference_points_t, number_of_reference_p
 
 // Mesh input (mesh_io.h)
 ISOMATCH_add_named_parameter(keep_all_components_t, keep_all_components, keep_all_components)
+ISOMATCH_add_named_parameter(strict_t, strict, strict)
 
 // (The seed of every random choice is CGAL's own `random_seed` parameter.)
 
