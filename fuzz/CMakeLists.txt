@@ -37,7 +37,7 @@ function(isomatch_add_fuzzer name source)
   add_test(NAME fuzz_${name}_seeds COMMAND fuzz_${name} -runs=0 ${ISOMATCH_FUZZ_SEEDS}/${name})
 endfunction()
 
-foreach(format off ply obj stl)
+foreach(format off ply obj stl xyz)  # xyz: .xyz point clouds (and .pts, the same reader)
   isomatch_add_fuzzer(${format} fuzz_mesh.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE ISOMATCH_FUZZ_EXTENSION=".${format}")
 endforeach()

@@ -1,7 +1,7 @@
 // Writes the seed corpora of the fuzz targets: a few small valid files per format, made from the
 // project's own shape generators, and hand-written edge cases (malformed headers, counts and
 // indices, odd but valid syntax). Run at build time:
-//   isomatch_fuzz_seeds <folder>   ->   <folder>/{off,ply,obj,stl,compressed,isod,csv}/...
+//   isomatch_fuzz_seeds <folder>   ->   <folder>/{off,ply,obj,stl,xyz,compressed,isod,csv}/...
 // so the corpora are reproducible from the sources and no binary file is committed.
 #include <isomatch/descriptors.h>
 #include <isomatch/mesh_io.h>
@@ -290,6 +290,30 @@ void add_mesh_seeds(Corpus& corpus) {
   corpus.add("ply", "edge_index_range.ply",
              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
              "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+
+  // Point clouds: a PLY with a vertex element only (the surface is reconstructed), .xyz text.
+  Polygon_soup cloud = soup_of(isomatch::make_icosphere(1));
+  cloud.polygons.clear();
+  corpus.add("ply", "cloud_ascii.ply", ply_text(cloud, Ply_encoding::ascii, false, false));
+  corpus.add("ply", "cloud_binary_le_extras.ply", ply_text(cloud, Ply_encoding::binary_little_endian, false, true));
+  corpus.add("ply", "edge_cloud_three_points.ply",
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+             "end_header\n0 0 0\n1 0 0\n0 1 0\n");
+  std::ostringstream xyz, xyz_normals;
+  xyz.precision(9);
+  xyz_normals.precision(9);
+  for (const auto& p : cloud.points) {
+    xyz << p[0] << " " << p[1] << " " << p[2] << "\n";
+    xyz_normals << p[0] << " " << p[1] << " " << p[2] << " " << p[0] << " " << p[1] << " " << p[2] << "\n";
+  }
+  corpus.add("xyz", "icosphere_points.xyz", xyz.str());
+  corpus.add("xyz", "icosphere_points_normals.xyz", "# x y z nx ny nz\n" + xyz_normals.str());
+  corpus.add("xyz", "tetrahedron_count.pts", "4\n0 0 0 1\n1 0 0 1\n0 1 0 1\n0 0 1 1\n");
+  corpus.add("xyz", "edge_plane.xyz", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0.5 0.5 0\n");
+  corpus.add("xyz", "edge_duplicates.xyz", "0 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 1\n");
+  corpus.add("xyz", "edge_collinear.xyz", "0 0 0\n1 0 0\n2 0 0\n3 0 0\n");
+  corpus.add("xyz", "edge_nan.xyz", "0 0 0\nnan 0 0\n0 1 0\n0 0 1\n");
+  corpus.add("xyz", "edge_columns.xyz", "0 0 0\n1 0 0 1\n");
 
   corpus.add("obj", "icosphere.obj", obj_text(sphere, Obj_style::plain));
   corpus.add("obj", "torus_slashes.obj", obj_text(torus, Obj_style::slashes));

@@ -4,7 +4,7 @@
 #
 #   fuzz/run_fuzzers.sh <build folder> [seconds per target] [target ...]
 #
-# seconds: default $ISOMATCH_FUZZ_SECONDS, else 30. targets: off ply obj stl compressed isod csv
+# seconds: default $ISOMATCH_FUZZ_SECONDS, else 30. targets: off ply obj stl xyz compressed isod csv
 # (default: all). $ISOMATCH_FUZZ_JOBS targets run at a time (default 1), each on one core.
 # Each target keeps the inputs it finds in <build>/fuzz/corpus/<target> (reused by the next run)
 # and starts from it and from the generated seeds <build>/fuzz/seeds/<target>. A crashing input
@@ -19,7 +19,7 @@ build=$(cd "$1" && pwd)
 seconds=${2:-${ISOMATCH_FUZZ_SECONDS:-30}}
 shift $(($# >= 2 ? 2 : 1))
 targets=("$@")
-[[ ${#targets[@]} -gt 0 ]] || targets=(off ply obj stl compressed isod csv)
+[[ ${#targets[@]} -gt 0 ]] || targets=(off ply obj stl xyz compressed isod csv)
 jobs=${ISOMATCH_FUZZ_JOBS:-1}
 dictionaries=$(cd "$(dirname "$0")" && pwd)/dict
 

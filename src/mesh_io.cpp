@@ -3,6 +3,7 @@
 
 #include <isomatch/internal/mesh_readers.h>
 
+#include <cmath>
 #include <cstring>
 #include <iterator>
 
@@ -22,6 +23,8 @@ const Format_entry formats[] = {
     {".ply", internal::read_ply},
     {".obj", internal::read_obj},
     {".stl", internal::read_stl},
+    {".xyz", internal::read_xyz},
+    {".pts", internal::read_xyz},
 };
 
 const Format_entry& format_of(const std::string& path) {
@@ -41,11 +44,21 @@ Polygon_soup read_polygon_soup(const std::string& path) {
   return entry.read(path, internal::read_file_content(path));
 }
 
+std::vector<std::array<double, 3>> read_point_cloud(const std::string& path) {
+  Polygon_soup soup = read_polygon_soup(path);
+  if (soup.points.empty()) throw Invalid_mesh_error(path + ": the file holds no point");
+  for (std::size_t v = 0; v < soup.points.size(); ++v)
+    for (double c : soup.points[v])
+      if (!std::isfinite(c))
+        throw Invalid_mesh_error(path + ": point " + std::to_string(v) + " has a non-finite coordinate");
+  return std::move(soup.points);
+}
+
 std::string mesh_name_from_path(const std::string& path) {
   std::string name = path.substr(path.find_last_of("/\\") == std::string::npos ? 0 : path.find_last_of("/\\") + 1);
   for (const char* suffix : {".xz", ".gz"})
     if (ends_with(name, suffix)) name.erase(name.size() - std::strlen(suffix));
-  for (const char* suffix : {".off", ".ply", ".obj", ".stl", ".isod"})
+  for (const char* suffix : {".off", ".ply", ".obj", ".stl", ".xyz", ".pts", ".isod"})
     if (ends_with(name, suffix)) name.erase(name.size() - std::strlen(suffix));
   return name;
 }

@@ -71,13 +71,13 @@ bool ends_with_lowercase(const std::string& text, const std::string& suffix) {
 
 bool is_descriptor_file(const std::string& path) { return ends_with_lowercase(path, ".isod"); }
 
-/// The mesh formats read_mesh() knows, possibly compressed.
+/// The mesh and point-cloud formats read_mesh() knows, possibly compressed.
 bool is_mesh_file_name(const std::string& path) {
   std::string base = path;
   for (const char* suffix : {".xz", ".gz"})
     if (ends_with_lowercase(base, suffix)) base.erase(base.size() - 3);
   return ends_with_lowercase(base, ".off") || ends_with_lowercase(base, ".ply") || ends_with_lowercase(base, ".obj") ||
-         ends_with_lowercase(base, ".stl");
+         ends_with_lowercase(base, ".stl") || ends_with_lowercase(base, ".xyz") || ends_with_lowercase(base, ".pts");
 }
 
 /// The meshes named by the inputs of `index`: mesh files, folders (every mesh file directly
@@ -101,7 +101,7 @@ std::vector<std::string> collect_mesh_paths(const std::vector<std::string>& inpu
         const fs::path entry = line.substr(first, last - first + 1);
         if (!is_mesh_file_name(entry.string()))
           throw Input_error(list + ": line " + std::to_string(line_number) + ": '" + entry.string() +
-                            "' is not a mesh file name (.off, .ply, .obj or .stl, optionally .xz or .gz)");
+                            "' is not a mesh file name (.off, .ply, .obj, .stl, .xyz or .pts, optionally .xz or .gz)");
         paths.push_back(entry.is_absolute() ? entry.string() : (folder / entry).string());
       }
       if (paths.size() == before) throw Input_error(list + ": the list names no mesh");
@@ -115,13 +115,13 @@ std::vector<std::string> collect_mesh_paths(const std::vector<std::string>& inpu
         if (is_mesh_file_name(file) && it->is_regular_file(error)) found.push_back(file);
       }
       if (error) throw Input_error(input + ": cannot list the folder (" + error.message() + ")");
-      if (found.empty()) throw Input_error(input + ": the folder holds no mesh file (.off, .ply, .obj, .stl[.xz|.gz])");
+      if (found.empty()) throw Input_error(input + ": the folder holds no mesh file (.off, .ply, .obj, .stl, .xyz, .pts[.xz|.gz])");
       std::sort(found.begin(), found.end());
       paths.insert(paths.end(), found.begin(), found.end());
       continue;
     }
     if (!is_mesh_file_name(input))
-      throw Usage_error("'" + input + "' is not a mesh file (.off, .ply, .obj or .stl, optionally .xz or .gz), " +
+      throw Usage_error("'" + input + "' is not a mesh file (.off, .ply, .obj, .stl, .xyz or .pts, optionally .xz or .gz), " +
                         "nor a folder; give a list of meshes as @" + input);
     paths.push_back(input);
   }

@@ -36,6 +36,8 @@ struct Mesh_report {
   std::size_t reoriented_faces = 0;       ///< faces flipped to make the orientation consistent
   std::size_t components = 0;             ///< connected components found
   std::size_t dropped_component_vertices = 0;  ///< vertices of components not kept
+  /// The input had points and no faces (a point cloud): their surface was reconstructed.
+  std::size_t reconstructed_from_points = 0;
   bool strict = false;                    ///< read with `strict`: the repairs below were refused
   /// Zero-area or needle faces removed: collapsed (with their neighbour across the collapsed
   /// edge) or polygons that repeat a corner. Zero-area: area at most 1e-14 of the squared
@@ -95,6 +97,12 @@ Mesh read_mesh(const std::string& path, Mesh_report* report = nullptr,
   const bool strict = parameters::choose_parameter(parameters::get_parameter(np, internal_np::strict), false);
   return mesh_from_polygon_soup(read_polygon_soup(path), path, keep_all, report, strict);
 }
+
+/// Reads the points of a file: a point cloud (.xyz or .pts text, a PLY file without faces) or the
+/// vertices of a mesh file; compressed as read_polygon_soup(). Throws Input_error naming `path` if
+/// the file cannot be read, Invalid_mesh_error if it holds no point or a non-finite coordinate.
+/// read_mesh() reads the same files: it reconstructs the surface of a cloud.
+std::vector<std::array<double, 3>> read_point_cloud(const std::string& path);
 
 /// The file stem used as a shape's name: "a/b/michael0.off.xz" -> "michael0".
 std::string mesh_name_from_path(const std::string& path);

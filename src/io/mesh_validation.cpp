@@ -2,6 +2,7 @@
 // lossless repairs, in the order mesh_from_polygon_soup applies them.
 #include <isomatch/mesh_io.h>
 
+#include <isomatch/internal/mesh_readers.h>
 #include <isomatch/internal/triangle_arrays.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -557,7 +558,6 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
   report.input_vertices = soup.points.size();
   report.input_faces = soup.polygons.size();
   if (soup.points.empty()) throw Invalid_mesh_error(source + ": the mesh has no vertices");
-  if (soup.polygons.empty()) throw Invalid_mesh_error(source + ": the mesh has no faces");
   if (soup.points.size() >= (std::size_t(1) << 31))
     throw Invalid_mesh_error(source + ": more than 2^31 vertices are not supported");
 
@@ -565,6 +565,16 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
     for (double c : soup.points[v])
       if (!std::isfinite(c))
         throw Invalid_mesh_error(source + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+  if (soup.polygons.empty()) {
+    // A point cloud: its surface, then the mesh pipeline (doc/design.md §1.1).
+    if (soup.points.size() >= 4) soup.polygons = internal::reconstruct_surface(soup.points);
+    if (soup.polygons.empty())
+      throw Invalid_mesh_error(source + ": the mesh has no faces, and its " + std::to_string(soup.points.size()) +
+                               " points span no surface");
+    report.reconstructed_from_points = soup.points.size();
+    report.changes.push_back("surface reconstructed from " + std::to_string(soup.points.size()) +
+                             " points (advancing front): " + std::to_string(soup.polygons.size()) + " triangles");
+  }
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
     if (soup.polygons[f].size() < 3)
       throw Invalid_mesh_error(source + ": face " + std::to_string(f) + " has fewer than 3 corners");

@@ -17,6 +17,7 @@ Polygon_soup read_off(const std::string& path, const std::string& content);
 Polygon_soup read_ply(const std::string& path, const std::string& content);
 Polygon_soup read_obj(const std::string& path, const std::string& content);
 Polygon_soup read_stl(const std::string& path, const std::string& content);
+Polygon_soup read_xyz(const std::string& path, const std::string& content);  ///< .xyz and .pts: points only
 
 /// Whether `s` ends with the lower-case `suffix`, ignoring the case of `s` (MESH.OFF is an OFF file).
 bool ends_with(const std::string& s, const std::string& suffix);
@@ -27,6 +28,10 @@ std::string strip_compression_suffix(const std::string& path);
 /// The whole (decompressed) content of a file. Compression is recognized by magic bytes, so a
 /// mislabelled file still reads, and a corrupted or truncated stream is an error, not garbage.
 std::string read_file_content(const std::string& path);
+
+/// The triangles of a surface through the points (CGAL's advancing-front reconstruction), as
+/// indices into `points`; empty if the points span no surface.
+std::vector<std::vector<std::size_t>> reconstruct_surface(const std::vector<std::array<double, 3>>& points);
 
 /// The soup of CGAL's OBJ or STL reader, its indices checked against the points.
 Polygon_soup soup_from_cgal_reader(const std::string& path, const std::vector<Point_3>& points,

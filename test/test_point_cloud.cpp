@@ -1,0 +1,130 @@
+#define BOOST_TEST_MODULE point_cloud
+#include <boost/test/unit_test.hpp>
+
+// Point clouds (.xyz, .pts, PLY without faces): the readers, and read_mesh's surface of a cloud
+// against the sphere's known spectrum l(l+1).
+#include <isomatch/descriptors.h>
+#include <isomatch/internal/triangle_arrays.h>
+#include <isomatch/mesh_io.h>
+#include <isomatch/spectrum.h>
+
+#include <CGAL/boost/graph/helpers.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+
+using namespace isomatch;
+using namespace isomatch::test_support;
+
+namespace {
+
+/// n points spread uniformly by area on the unit sphere (the Fibonacci lattice: deterministic).
+std::vector<std::array<double, 3>> sphere_points(int n) {
+  std::vector<std::array<double, 3>> points;
+  const double golden = M_PI * (3 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - 2 * (i + 0.5) / n, r = std::sqrt(1 - z * z);
+    points.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+  }
+  return points;
+}
+
+std::string xyz_text(const std::vector<std::array<double, 3>>& points, bool normals) {
+  std::ostringstream out;
+  out.precision(17);
+  for (const auto& p : points) {
+    out << p[0] << " " << p[1] << " " << p[2];
+    if (normals) out << " " << p[0] << " " << p[1] << " " << p[2];  // the unit sphere's normal is the point
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string vertex_only_ply(const std::vector<std::array<double, 3>>& points) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "ply\nformat ascii 1.0\nelement vertex " << points.size()
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty float nx\nproperty float ny\n"
+         "property float nz\nend_header\n";
+  for (const auto& p : points) out << p[0] << " " << p[1] << " " << p[2] << " " << p[0] << " " << p[1] << " " << p[2] << "\n";
+  return out.str();
+}
+
+/// Largest relative error of the unit sphere's eigenvalues l(l+1), l = 1..3 (multiplicity 2l+1).
+double sphere_relative_error(const std::vector<double>& eigenvalues) {
+  double worst = std::abs(eigenvalues[0]);
+  std::size_t i = 1;
+  for (int l = 1; l <= 3; ++l)
+    for (int copy = 0; copy < 2 * l + 1; ++copy, ++i)
+      worst = std::max(worst, std::abs(eigenvalues[i] - l * (l + 1)) / (l * (l + 1)));
+  return worst;
+}
+
+template <typename Read>
+void expect_input_error(Read&& read, const std::string& fragment) {
+  try {
+    read();
+    BOOST_ERROR("accepted, expected an error about '" << fragment << "'");
+  } catch (const Input_error& e) {
+    BOOST_TEST(std::string(e.what()).find(fragment) != std::string::npos, e.what());
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(sphere_cloud_has_the_sphere_spectrum) {
+  Temporary_folder folder("point_cloud");
+  const auto points = sphere_points(3000);
+  write_bytes(folder.file("sphere.xyz"), xyz_text(points, true));
+  write_bytes(folder.file("sphere.ply"), vertex_only_ply(points));
+  for (const std::string name : {"sphere.xyz", "sphere.ply"}) {
+    const std::string path = folder.file(name);
+    BOOST_TEST(read_point_cloud(path).size() == points.size());
+    Mesh_report report;
+    const Mesh mesh = read_mesh(path, &report);
+    BOOST_TEST(report.reconstructed_from_points == points.size());
+    BOOST_TEST(mesh.number_of_vertices() == points.size());  // the reconstruction interpolates every point
+    BOOST_TEST(CGAL::is_closed(mesh));
+    const Spectrum spectrum = laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(16));
+    BOOST_TEST_MESSAGE(name << ": sphere relative error " << sphere_relative_error(spectrum.eigenvalues));
+    // A mesh of the sphere with 2562 vertices is within 0.006 (test_spectrum); 3000 points as well.
+    BOOST_TEST(sphere_relative_error(spectrum.eigenvalues) < 0.006);
+  }
+  // Descriptors of the cloud are finite.
+  const Mesh mesh = read_mesh(folder.file("sphere.xyz"));
+  const Shape_descriptor d =
+      internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), Descriptor_parameters{});
+  BOOST_TEST(d.pssd.rows() > 0);
+  bool finite = d.reference_geodesics.allFinite();
+  for (Eigen::Index i = 0; i < d.pssd.rows(); ++i)
+    for (Eigen::Index j = 0; j < d.pssd.cols(); ++j) finite = finite && std::isfinite(double(d.pssd(i, j)));
+  BOOST_TEST(finite);
+}
+
+BOOST_AUTO_TEST_CASE(xyz_and_pts_text) {
+  Temporary_folder folder("point_cloud");
+  write_bytes(folder.file("a.pts"), "4\n0 0 0 10\n1 0 0 10\n0 1 0 10\n# a comment\n0 0 1 10\n");
+  BOOST_TEST(read_point_cloud(folder.file("a.pts")).size() == 4u);
+  const Mesh tetrahedron = read_mesh(folder.file("a.pts"));
+  BOOST_TEST(tetrahedron.number_of_faces() == 4u);
+  write_bytes(folder.file("wrong_count.pts"), "5\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+  expect_input_error([&] { read_point_cloud(folder.file("wrong_count.pts")); }, "declares 5 points, the file holds 4");
+  write_bytes(folder.file("columns.xyz"), "0 0 0\n1 0 0 5\n");
+  expect_input_error([&] { read_point_cloud(folder.file("columns.xyz")); }, "line 2: 4 numbers, the first point has 3");
+  write_bytes(folder.file("word.xyz"), "0 0 0\n1 zero 0\n");
+  expect_input_error([&] { read_point_cloud(folder.file("word.xyz")); }, "line 2: expected a number, found 'zero'");
+  write_bytes(folder.file("short.xyz"), "0 0\n");
+  expect_input_error([&] { read_point_cloud(folder.file("short.xyz")); }, "a point needs x y z");
+  write_bytes(folder.file("nan.xyz"), "0 0 0\n1 nan 0\n0 1 0\n0 0 1\n");
+  expect_input_error([&] { read_point_cloud(folder.file("nan.xyz")); }, "point 1 has a non-finite coordinate");
+  expect_input_error([&] { read_mesh(folder.file("nan.xyz")); }, "vertex 1 has a non-finite coordinate");
+  write_bytes(folder.file("empty.xyz"), "# nothing\n");
+  expect_input_error([&] { read_point_cloud(folder.file("empty.xyz")); }, "holds no point");
+  write_bytes(folder.file("three.xyz"), "0 0 0\n1 0 0\n0 1 0\n");
+  expect_input_error([&] { read_mesh(folder.file("three.xyz")); }, "no faces, and its 3 points span no surface");
+  BOOST_TEST(mesh_name_from_path("scans/bunny.xyz.gz") == "bunny");
+}
