@@ -67,7 +67,7 @@ double median(std::vector<double> v) {
             << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods LIST] [--jobs N]\n"
                "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n"
                "       isomatch_benchmark --check-determinism [--dataset DIR --classes CSV] [--jobs N]\n"
-               "  LIST: comma-separated among OurBGM,OurFV,Reuter06,RuSa08,Osada02,Hamza03 (default all)\n";
+               "  LIST: comma-separated among OurBGM,OurFV,Combined,Reuter06,RuSa08,Osada02,Hamza03 (default all)\n";
   std::exit(2);
 }
 
@@ -289,6 +289,12 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
     for (const Shape_descriptor& d : descriptors) features.push_back(d.fiedler);
     out.push_back({"OurFV " + std::to_string(r), dissimilarity_matrix(descriptors, Matching_method::fiedler, options.jobs),
                    fiedler_scan_seconds(features)});
+  }
+  if (options.families.count("Combined")) {
+    out.push_back({"Combined", dissimilarity_matrix(descriptors, Matching_method::combined, options.jobs),
+                   seconds_per_match(n, [&](std::size_t i, std::size_t j) {
+                     return dissimilarity(descriptors[i], descriptors[j], Matching_method::combined);
+                   })});
   }
   if (options.families.count("Reuter06"))
     add("Reuter06", [&](std::size_t i, std::size_t j) { return shape_dna_distance(f[i].shape_dna, f[j].shape_dna); });

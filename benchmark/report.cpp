@@ -151,6 +151,27 @@ std::string markdown_report(const Report& report) {
     md << "\n";
   }
 
+  // Rows of methods beyond the paper (in none of its tables), same columns.
+  std::vector<const Row*> beyond;
+  for (const Row& row : report.rows) {
+    bool in_paper = std::find(curve.begin(), curve.end(), &row) != curve.end();
+    for (const Paper_row& p : table_1) in_paper = in_paper || row.name == p.name;
+    for (const Paper_row& p : table_2) in_paper = in_paper || row.name == p.name;
+    if (!in_paper) beyond.push_back(&row);
+  }
+  if (!beyond.empty()) {
+    md << "### Beyond the paper\n\n"
+       << "| Matching method | standard P50 | P100 | BEP | RP | NN | finest P50 | P100 | BEP | RP | NN |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row* row : beyond) {
+      md << "| " << row->name;
+      five_measures(md, row->coarse);
+      five_measures(md, row->fine);
+      md << " |\n";
+    }
+    md << "\n";
+  }
+
   md << "### Other measures\n\n| Matching method | classification | NN | FT | ST | E | DCG | mAP |\n"
      << "|---|---|---|---|---|---|---|---|\n";
   for (const char* c : {"coarse", "fine"})

@@ -118,7 +118,7 @@ bool has_rows(const Shape_features& f, const std::set<std::string>& rows) {
 }  // namespace
 
 const std::set<std::string>& method_families() {
-  static const std::set<std::string> families = {"OurBGM", "OurFV", "Reuter06", "RuSa08", "Osada02", "Hamza03"};
+  static const std::set<std::string> families = {"OurBGM", "OurFV", "Combined", "Reuter06", "RuSa08", "Osada02", "Hamza03"};
   return families;
 }
 

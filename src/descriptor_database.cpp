@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -402,13 +403,31 @@ bool Descriptor_database::is_valid_name(const std::string& name) {
 // ---------------------------------------------------------------------------------------------
 
 const char* matching_method_name(Matching_method method) {
-  return method == Matching_method::bipartite ? "bgm" : "fv";
+  switch (method) {
+    case Matching_method::bipartite: return "bgm";
+    case Matching_method::fiedler: return "fv";
+    case Matching_method::shape_dna: return "shapedna";
+    case Matching_method::combined: return "combined";
+  }
+  return "";
 }
 
 Matching_method parse_matching_method(const std::string& name) {
-  if (name == "bgm") return Matching_method::bipartite;
-  if (name == "fv") return Matching_method::fiedler;
-  throw Parameter_error("unknown matching method '" + name + "' (expected bgm or fv)");
+  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler, Matching_method::shape_dna,
+                                 Matching_method::combined})
+    if (name == matching_method_name(method)) return method;
+  throw Parameter_error("unknown matching method '" + name + "' (expected bgm, fv, shapedna or combined)");
+}
+
+Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor) {
+  if (descriptor.eigenvalues.size() < static_cast<std::size_t>(stored_eigenvalues))
+    throw Input_error("shape " + quoted_name(descriptor) + " stores " + std::to_string(descriptor.eigenvalues.size()) +
+                      " eigenvalues, ShapeDNA needs " + std::to_string(stored_eigenvalues) +
+                      " (a mesh of fewer vertices, or a descriptor of an older isomatch: describe it again)");
+  Eigen::VectorXd dna(stored_eigenvalues - 1);
+  for (Eigen::Index i = 0; i < dna.size(); ++i)
+    dna(i) = descriptor.eigenvalues[static_cast<std::size_t>(i) + 1] * descriptor.area;
+  return dna;
 }
 
 Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
@@ -422,9 +441,21 @@ Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, c
   return matching;
 }
 
+double combined_dissimilarity(double bipartite, std::size_t references, double shape_dna) {
+  return std::sqrt(bipartite / static_cast<double>(references) * shape_dna);
+}
+
 double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Matching_method method) {
-  if (method == Matching_method::bipartite) return bipartite_matching_dissimilarity(a, b).dissimilarity;
   require_same_parameters(a, b);
+  switch (method) {
+    case Matching_method::bipartite: return bipartite_matching_dissimilarity(a, b).dissimilarity;
+    case Matching_method::shape_dna: return (shape_dna(a) - shape_dna(b)).norm();
+    case Matching_method::combined:
+      return combined_dissimilarity(bipartite_matching_dissimilarity(a, b).dissimilarity,
+                                    std::max(a.number_of_references(), b.number_of_references()),
+                                    (shape_dna(a) - shape_dna(b)).norm());
+    case Matching_method::fiedler: break;
+  }
   const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
   if (ra == rb) return fiedler_dissimilarity(a.fiedler, b.fiedler);
   const std::size_t r = std::min(ra, rb);
@@ -439,10 +470,9 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
   for (const Shape_descriptor& d : descriptors) require_same_parameters(descriptors.front(), d);
   // Row i holds the pairs (i, j > i), written by one thread only, then mirrored.
   std::vector<double> upper(n * n, 0.0);
-  if (method == Matching_method::bipartite) {
+  if (method != Matching_method::fiedler) {
     parallel_items(n, threads, [&](std::size_t i) {
-      for (std::size_t j = i + 1; j < n; ++j)
-        upper[i * n + j] = bipartite_matching_dissimilarity(descriptors[i], descriptors[j]).dissimilarity;
+      for (std::size_t j = i + 1; j < n; ++j) upper[i * n + j] = dissimilarity(descriptors[i], descriptors[j], method);
     });
   } else {
     const auto groups = groups_by_size(descriptors);
@@ -486,10 +516,9 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
                                         Matching_method method, unsigned threads) {
   for (const Shape_descriptor& d : database) require_same_parameters(query, d);
   std::vector<double> distances(database.size(), 0.0);
-  if (method == Matching_method::bipartite) {
-    parallel_items(database.size(), threads, [&](std::size_t k) {
-      distances[k] = bipartite_matching_dissimilarity(query, database[k]).dissimilarity;
-    });
+  if (method != Matching_method::fiedler) {
+    parallel_items(database.size(), threads,
+                   [&](std::size_t k) { distances[k] = dissimilarity(query, database[k], method); });
   } else {
     const std::size_t rq = query.number_of_references();
     std::vector<std::size_t> same, other;

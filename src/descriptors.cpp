@@ -10,6 +10,7 @@
 #include <tbb/parallel_invoke.h>
 #endif
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -122,7 +123,10 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
 
   const Clock::time_point t0 = Clock::now();
   Spectrum_options spectrum_options;
-  spectrum_options.number_of_eigenfunctions = std::min<int>(p.number_of_eigenfunctions, static_cast<int>(mesh.number_of_vertices()));
+  // One solve for both uses: the anchors take eigenfunctions 2..number_of_eigenfunctions
+  // (select_anchors() reads no further), the descriptor keeps stored_eigenvalues eigenvalues.
+  spectrum_options.number_of_eigenfunctions = std::min<int>(std::max(p.number_of_eigenfunctions, stored_eigenvalues),
+                                                            static_cast<int>(mesh.number_of_vertices()));
   spectrum_options.lumped_mass = p.lumped_mass;
   Esig_options esig_options;
   esig_options.surface_points = p.esig_surface_points;

@@ -22,6 +22,9 @@ using namespace isomatch::test_support;
 
 namespace {
 
+const Matching_method all_methods[] = {Matching_method::bipartite, Matching_method::fiedler, Matching_method::shape_dna,
+                                       Matching_method::combined};
+
 /// Small settings so that each shape is described in well under a second.
 Descriptor_parameters small_parameters() {
   Descriptor_parameters p;
@@ -273,7 +276,59 @@ BOOST_AUTO_TEST_CASE(method_names) {
   BOOST_TEST(std::string(matching_method_name(Matching_method::fiedler)) == "fv");
   BOOST_TEST((parse_matching_method("bgm") == Matching_method::bipartite));
   BOOST_TEST((parse_matching_method("fv") == Matching_method::fiedler));
+  for (Matching_method method : all_methods) BOOST_TEST((parse_matching_method(matching_method_name(method)) == method));
+  BOOST_TEST(std::string(matching_method_name(Matching_method::shape_dna)) == "shapedna");
+  BOOST_TEST(std::string(matching_method_name(Matching_method::combined)) == "combined");
   BOOST_CHECK_THROW(parse_matching_method("BGM"), Parameter_error);
+}
+
+BOOST_AUTO_TEST_CASE(shape_dna_of_the_sphere_is_its_analytic_spectrum) {
+  // The unit sphere's Laplace-Beltrami eigenvalues are l (l + 1), 2l + 1 times each, and its area
+  // 4 pi: lambda_2..4 x area = 8 pi, lambda_5..9 = 24 pi, lambda_10,11 = 48 pi (of the seven of
+  // l = 3). The FEM eigenvalues of a 642-vertex icosphere lie above them, by at most 1.6% (for
+  // l = 3: the discretization error grows with the eigenvalue).
+  const Eigen::VectorXd dna = shape_dna(shapes()[0]);
+  BOOST_REQUIRE(dna.size() == 10);
+  BOOST_REQUIRE(shapes()[0].eigenvalues.size() == static_cast<std::size_t>(stored_eigenvalues));
+  const double pi = std::acos(-1.0);
+  for (Eigen::Index k = 0; k < 10; ++k) {
+    const double exact = (k < 3 ? 8 : k < 8 ? 24 : 48) * pi;
+    BOOST_TEST(dna(k) >= exact);
+    BOOST_TEST(dna(k) <= exact * 1.02);
+  }
+  // Scale invariance: the sphere scaled by 2 has the same ShapeDNA.
+  BOOST_TEST((shape_dna(shapes()[1]) - dna).norm() <= 1e-9 * dna.norm());
+}
+
+BOOST_AUTO_TEST_CASE(shape_dna_and_combined_dissimilarities) {
+  const auto& d = shapes();
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (std::size_t j = 0; j < d.size(); ++j) {
+      double by_hand = 0;
+      for (std::size_t k = 1; k < 11; ++k)
+        by_hand += std::pow(d[i].eigenvalues[k] * d[i].area - d[j].eigenvalues[k] * d[j].area, 2);
+      const double dna = dissimilarity(d[i], d[j], Matching_method::shape_dna);
+      BOOST_TEST(dna == std::sqrt(by_hand), boost::test_tools::tolerance(1e-12));
+      const double bgm = dissimilarity(d[i], d[j], Matching_method::bipartite);
+      const double r = static_cast<double>(d[i].number_of_references());
+      BOOST_TEST(dissimilarity(d[i], d[j], Matching_method::combined) == std::sqrt(bgm / r * dna),
+                 boost::test_tools::tolerance(1e-12));
+    }
+  // Neither term has a unit: scaling one scales the value, never the ranking.
+  BOOST_TEST(combined_dissimilarity(4.0, 2, 8.0) == 4.0);
+  BOOST_TEST(combined_dissimilarity(4.0, 2, 32.0) == 2.0 * combined_dissimilarity(4.0, 2, 8.0));
+  BOOST_TEST(combined_dissimilarity(16.0, 8, 8.0) == combined_dissimilarity(4.0, 2, 8.0));  // delta* / r
+}
+
+BOOST_AUTO_TEST_CASE(too_few_eigenvalues_are_refused_by_name) {
+  Shape_descriptor old = shapes()[2];
+  old.eigenvalues.resize(5);  // as describe stored them before stored_eigenvalues
+  for (Matching_method method : {Matching_method::shape_dna, Matching_method::combined}) {
+    BOOST_CHECK_EXCEPTION(dissimilarity(shapes()[0], old, method), Input_error,
+                          [](const Input_error& e) { return message_contains(e, "'ellipsoid' stores 5 eigenvalues"); });
+    BOOST_CHECK_THROW(dissimilarity_matrix({shapes()[0], old}, method), Input_error);
+  }
+  BOOST_TEST(dissimilarity(shapes()[0], old, Matching_method::bipartite) > 0.0);  // the other methods need none
 }
 
 BOOST_AUTO_TEST_CASE(pair_dissimilarities_are_those_of_the_matching_stage) {
@@ -293,7 +348,7 @@ BOOST_AUTO_TEST_CASE(scaled_copy_is_at_zero_and_shapes_differ) {
   // floating-point step of the pipeline scales exactly: delta = 0 within rounding (1e-9 of the
   // sphere-torus dissimilarity, far below the differences between shapes).
   const auto& d = shapes();
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const double different = dissimilarity(d[0], d[3], method);
     BOOST_TEST(different > 0.0);
     BOOST_TEST(dissimilarity(d[0], d[1], method) <= 1e-9 * different);
@@ -317,7 +372,7 @@ BOOST_AUTO_TEST_CASE(different_numbers_of_reference_points) {
   const std::size_t r = d[3].number_of_references(), small = 12;
   const Shape_descriptor torus_12 = truncated(d[3], small, "torus_12");
   const double scale = static_cast<double>(r) / static_cast<double>(small);
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     BOOST_TEST(dissimilarity(d[3], torus_12, method) == 0.0);
     BOOST_TEST(dissimilarity(torus_12, d[3], method) == 0.0);
   }
@@ -333,7 +388,7 @@ BOOST_AUTO_TEST_CASE(different_numbers_of_reference_points) {
   std::vector<Shape_descriptor> mixed = d;
   mixed.push_back(torus_12);
   mixed.push_back(truncated(d[5], 15, "strip_15"));
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const Eigen::MatrixXd matrix = dissimilarity_matrix(mixed, method, 2);
     const double tolerance = method == Matching_method::fiedler ? 1e-4 : 1e-12;
     for (std::size_t i = 0; i < mixed.size(); ++i)
@@ -352,7 +407,7 @@ BOOST_AUTO_TEST_CASE(comparing_other_parameters_is_refused) {
   const auto& d = shapes();
   Shape_descriptor other = d[1];
   other.parameters.histogram_bins += 1;
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     BOOST_CHECK_EXCEPTION(dissimilarity(d[0], other, method), Input_error, [&](const Input_error& e) {
       return message_contains(e, "sphere_x2") && message_contains(e, other.parameters.to_string());
     });
@@ -367,7 +422,7 @@ BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pair
   const auto& d = shapes();
   // FV entries come from a float32 scan: within 1e-5 relative of the double computation
   // (Feature_storage::float32 bounds the error by about 2^-23 L delta, L = 20 x 24 here).
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const Eigen::MatrixXd m = dissimilarity_matrix(d, method, 1);
     BOOST_REQUIRE(m.rows() == static_cast<Eigen::Index>(d.size()));
     BOOST_REQUIRE(m.cols() == static_cast<Eigen::Index>(d.size()));
@@ -376,7 +431,7 @@ BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pair
       BOOST_TEST(m(i, i) == 0.0);
       for (std::size_t j = i + 1; j < d.size(); ++j) {
         BOOST_TEST(m(i, j) >= 0.0);
-        if (method == Matching_method::bipartite)
+        if (method != Matching_method::fiedler)
           BOOST_TEST(m(i, j) == dissimilarity(d[i], d[j], method));
         else
           BOOST_TEST(m(i, j) == dissimilarity(d[i], d[j], method), boost::test_tools::tolerance(1e-5));
@@ -390,7 +445,7 @@ BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pair
 BOOST_AUTO_TEST_CASE(matrix_does_not_depend_on_the_number_of_threads) {
   std::vector<Shape_descriptor> d = shapes();
   d.push_back(truncated(d[4], 11, "torus_thin_11"));  // exercise the mixed-size path too
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const Eigen::MatrixXd one = dissimilarity_matrix(d, method, 1);
     for (unsigned threads : {2u, 3u, 8u, 0u}) BOOST_TEST((dissimilarity_matrix(d, method, threads) == one));
   }
@@ -398,7 +453,7 @@ BOOST_AUTO_TEST_CASE(matrix_does_not_depend_on_the_number_of_threads) {
 
 BOOST_AUTO_TEST_CASE(ranking_is_sorted_and_deterministic) {
   const auto& d = shapes();
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const Eigen::MatrixXd matrix = dissimilarity_matrix(d, method, 1);
     for (std::size_t q = 0; q < d.size(); ++q) {
       const std::vector<Ranked_shape> ranking = rank_database(d[q], d, method, 2);
@@ -442,7 +497,7 @@ BOOST_AUTO_TEST_CASE(isometric_strips_are_nearer_than_other_shapes) {
   // The rolled strip is an exact isometry of the flat one (up to the chords of the mesh), so its
   // nearest neighbour among the test shapes must be the flat strip, for both methods.
   const auto& d = shapes();
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler}) {
+  for (Matching_method method : all_methods) {
     const std::vector<Ranked_shape> ranking = rank_database(d[6], d, method);
     BOOST_TEST(ranking[0].name == "rolled_strip");
     BOOST_TEST(ranking[1].name == "flat_strip");

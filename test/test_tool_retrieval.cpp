@@ -6,6 +6,7 @@
 #define BOOST_TEST_MODULE tool_retrieval
 #include <boost/test/unit_test.hpp>
 
+#include <isomatch/descriptor_database.h>
 #include <isomatch/descriptors.h>
 #include <isomatch/retrieval_evaluation.h>
 #include <isomatch/shape_generators.h>
@@ -361,6 +362,15 @@ BOOST_AUTO_TEST_CASE(match_json_and_correspondence) {
   const Result fv = w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method fv --json");
   BOOST_TEST(fv.code == 0);
   BOOST_TEST(matches(fv.out, R"(\{"method": "fv", "dissimilarity": )" + number + R"(, "seconds": )" + number + R"(\}\n)"));
+  // combined is the geometric mean of BGM per reference point and ShapeDNA (combined_dissimilarity()).
+  const double dna = json_number(w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method shapedna --json").out,
+                                 "dissimilarity");
+  const Result combined = w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method combined --json");
+  BOOST_TEST(combined.code == 0);
+  BOOST_TEST(dna > 0.0);
+  BOOST_TEST(json_number(combined.out, "dissimilarity") ==
+                 combined_dissimilarity(delta, a.number_of_references(), dna),
+             boost::test_tools::tolerance(1e-9));
 
   // A mesh against an .isod is described with the .isod's settings: its own descriptor is at 0.
   const Result mesh = w.run("match " + quoted(w.mesh("ellipsoid")) + " " + isod(db, "ellipsoid") + " --json");
@@ -403,7 +413,7 @@ BOOST_AUTO_TEST_CASE(query_ranks_the_database) {
   const Workspace& w = workspace();
   const std::string db = shared_database();
   const std::string result = R"(\{"name": "[a-z_]+", "dissimilarity": )" + number + R"(\})";
-  for (const char* method : {"bgm", "fv"}) {
+  for (const char* method : {"bgm", "fv", "shapedna", "combined"}) {
     const Result r = w.run("query " + quoted(db) + " " + isod(db, "rolled_strip") + " --method " + method + " --json");
     BOOST_TEST(r.code == 0);
     BOOST_TEST(matches(r.out, R"(\{"method": ")" + std::string(method) + R"(", "query": "rolled_strip", "results": \[)" +
@@ -449,7 +459,7 @@ BOOST_AUTO_TEST_CASE(query_errors) {
 BOOST_AUTO_TEST_CASE(distances_then_evaluate) {
   const Workspace& w = workspace();
   const std::string db = shared_database(), folder = w.folder("distances");
-  for (const char* method : {"bgm", "fv"}) {
+  for (const char* method : {"bgm", "fv", "shapedna", "combined"}) {
     const std::string matrix = folder + "/" + method + ".csv";
     const Result r = w.run("distances " + quoted(db) + " --method " + method + " -o " + quoted(matrix) + " --jobs 2");
     BOOST_TEST(r.code == 0);

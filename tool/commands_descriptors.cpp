@@ -6,6 +6,7 @@
 #include <isomatch/internal/json_writer.h>
 #include <isomatch/mesh_io.h>
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cmath>
@@ -179,7 +180,8 @@ int run_export(int argc, char** argv) {
   // Every stage in the mesh's property maps, then written from them.
   store_eigenfunctions(mesh, analysis.spectrum);
   const internal::Vertex_links links = internal::vertex_links(arrays);
-  const int k = static_cast<int>(analysis.spectrum.eigenfunctions.cols());
+  // The anchors' eigenfunctions only (the spectrum holds more, see stored_eigenvalues).
+  const int k = std::min(p.number_of_eigenfunctions, static_cast<int>(analysis.spectrum.eigenfunctions.cols()));
   Critical_point_options critical_options;
   critical_options.simplification = p.simplification;
   critical_options.epsilon_ratio = p.epsilon_ratio;

@@ -51,9 +51,11 @@ bool any_descriptor_option(const Arguments& args) {
 
 Matching_method method_argument(const Arguments& args) {
   const std::string name = args.value("method", "bgm");
-  if (name == "bgm") return Matching_method::bipartite;
-  if (name == "fv") return Matching_method::fiedler;
-  throw Usage_error("--method expects bgm or fv, got '" + name + "'");
+  try {
+    return parse_matching_method(name);
+  } catch (const Parameter_error&) {
+    throw Usage_error("--method expects bgm, fv, shapedna or combined, got '" + name + "'");
+  }
 }
 
 /// --jobs N: 0 (the default) = all cores.

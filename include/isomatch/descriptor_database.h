@@ -6,8 +6,8 @@
 // folder was made with. Descriptors are comparable only when made with equal settings, so a
 // database refuses a descriptor made with others.
 //
-// On top of the two matchings of matching.h (BGM and FV), this header compares whole shape
-// descriptors: one pair (dissimilarity()), a query against a database (rank_database()) and
+// With the two matchings of matching.h (BGM and FV), the spectrum (ShapeDNA) and BGM and
+// ShapeDNA combined, this header compares whole shape descriptors: one pair (dissimilarity()), a query against a database (rank_database()) and
 // all pairs of a database (dissimilarity_matrix()), the last two in parallel and with results
 // that do not depend on the number of threads.
 #ifndef ISOMATCH_DESCRIPTOR_DATABASE_H
@@ -156,18 +156,28 @@ Descriptor_parameters parse_descriptor_parameters(const std::string& text, const
 // Dissimilarities between shape descriptors
 // ---------------------------------------------------------------------------------------------
 
-/// The two matchings of Sect. 4.2.
+/// The ways of comparing two shape descriptors: the two matchings of Sect. 4.2, the spectrum
+/// alone, and the two combined.
 enum class Matching_method {
   bipartite,  ///< BGM: delta*, a minimum-weight perfect matching of the PSSDs (the paper's OurBGM)
-  fiedler     ///< FV: L1 distance of the Fiedler-ordered feature vectors (the paper's OurFV)
+  fiedler,    ///< FV: L1 distance of the Fiedler-ordered feature vectors (the paper's OurFV)
+  shape_dna,  ///< ShapeDNA: Euclidean distance of the area-scaled eigenvalues (the benchmark's Reuter06)
+  combined    ///< the geometric mean of BGM (per reference point) and ShapeDNA: combined_dissimilarity()
 };
 
-/// "bgm" or "fv": the names of the command-line tool and of the JSON reports.
+/// "bgm", "fv", "shapedna" or "combined": the names of the command-line tool and of the JSON
+/// reports.
 const char* matching_method_name(Matching_method method);
 
-/// The method called `name` ("bgm" or "fv").
+/// The method called `name` (one of the names of matching_method_name()).
 /// @throws Parameter_error for any other name
 Matching_method parse_matching_method(const std::string& name);
+
+/// ShapeDNA of a descriptor: its eigenvalues lambda_2..lambda_11 times its area (shape_dna() of
+/// baselines.h on the stored spectrum, see stored_eigenvalues).
+/// @throws Input_error naming the shape if it stores fewer than stored_eigenvalues eigenvalues
+///         (a mesh of fewer than 11 vertices, or a descriptor written before they were stored)
+Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor);
 
 /// Shapes with different numbers of reference points.
 ///
@@ -193,17 +203,36 @@ Matching_method parse_matching_method(const std::string& name);
 /// @throws Input_error naming both shapes and both settings if their parameters differ
 Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b);
 
-/// Dissimilarity of two shapes by one of the two matchings of Sect. 4.2:
+/// The combined dissimilarity of a pair of shapes from its two terms: their geometric mean
+///   sqrt(bipartite / references * shape_dna).
+/// The PSSD matching sees the distribution of intrinsic distances, which local stretch and
+/// topological changes of a pose disturb; the spectrum integrates over the whole surface and is
+/// blind to what the PSSDs see (isospectral but different shapes). A product ranks a pair by the
+/// relative change of each term, so neither term needs a unit or a weight: no number of this
+/// method was fitted to any data set (see doc/design.md, §3.14, for the measured alternatives).
+/// A pure function of the pair, so match, query and distances agree and adding shapes to a
+/// database changes no value. It is 0 when either term is, i.e. for two shapes with the same
+/// PSSDs or the same ten eigenvalues (to the last bit: in practice a shape and its scaled copy).
+/// @param bipartite delta* of bipartite_matching_dissimilarity(const Shape_descriptor&, const Shape_descriptor&)
+/// @param references max(r_a, r_b), the number of pairs delta* is on the scale of (delta* / r is
+///        the mean L1 cost of a matched pair, which keeps the value independent of r)
+/// @param shape_dna the Euclidean distance of the two shape_dna() vectors
+double combined_dissimilarity(double bipartite, std::size_t references, double shape_dna);
+
+/// Dissimilarity of two shapes by one of the methods:
 ///  - Matching_method::bipartite: bipartite_matching_dissimilarity(a, b).dissimilarity;
 ///  - Matching_method::fiedler: fiedler_dissimilarity(a.fiedler, b.fiedler), in double precision
 ///    (dissimilarity_matrix() and rank_database() scan single-precision copies instead; the
 ///    values differ by about 1e-5 relative, see Feature_storage::float32).
+///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
+///  - Matching_method::combined: combined_dissimilarity() of the two.
 /// Different numbers of reference points: see above.
 ///
 /// @param a, b descriptors made with equal parameters
 /// @param method the matching
 /// @return delta >= 0 (0 for a shape against itself); symmetric in a and b up to rounding
-/// @throws Input_error naming both shapes and both settings if their parameters differ
+/// @throws Input_error naming both shapes and both settings if their parameters differ, or
+///         (shape_dna, combined) naming a shape that stores too few eigenvalues
 double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Matching_method method);
 
 /// The n x n dissimilarity matrix of a set of shapes: entry (i, j) = the dissimilarity of
@@ -211,8 +240,9 @@ double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Match
 ///
 /// The matrix is exactly symmetric with a zero diagonal: each unordered pair {i, j} is computed
 /// once, as (i, j) with i < j, and mirrored.
-///  - BGM: bipartite_matching_dissimilarity(descriptors[i], descriptors[j]) for every pair,
-///    n (n - 1) / 2 assignment problems, the rows shared among the threads.
+///  - BGM, ShapeDNA, combined: dissimilarity(descriptors[i], descriptors[j], method) for every
+///    pair (n (n - 1) / 2 assignment problems for BGM and combined), the rows shared among the
+///    threads.
 ///  - FV: the features of the shapes with equal numbers of reference points are put once in a
 ///    Fiedler_database (Feature_storage::float32) and row i is fiedler_scan() of
 ///    descriptors[i].fiedler against it, so the entries differ from dissimilarity() by at most
@@ -241,7 +271,7 @@ struct Ranked_shape {
 /// The shapes of a database ranked by dissimilarity to a query: ascending dissimilarity, ties
 /// by increasing position in `database` (so the ranking is deterministic). A database shape
 /// equal to the query (e.g. the query's own descriptor) is not removed: it comes first, at 0.
-///  - BGM: bipartite_matching_dissimilarity(query, database[k]) for every k.
+///  - BGM, ShapeDNA, combined: dissimilarity(query, database[k], method) for every k.
 ///  - FV: fiedler_scan() of the query against a Fiedler_database (float32) of the database
 ///    shapes with the query's number of reference points; the others as by dissimilarity().
 ///    For a query of the database, entries (i, j) with j > i of dissimilarity_matrix() are the

@@ -41,6 +41,12 @@ struct Descriptor_parameters {
   std::string to_string() const;
 };
 
+/// Laplace-Beltrami eigenvalues every descriptor stores, lambda_1..lambda_11, whatever
+/// number_of_eigenfunctions (which only chooses the eigenfunctions of the anchors): the 10
+/// non-zero ones are ShapeDNA (Reuter et al. 2006), compared by Matching_method::shape_dna and
+/// Matching_method::combined, so every database can be searched with them.
+constexpr int stored_eigenvalues = 11;
+
 /// Wall-clock seconds of each extraction stage (not stored in files: they are not reproducible).
 /// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
 /// than the sum of the stages.
@@ -63,7 +69,9 @@ struct Shape_descriptor {
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
   double g_max = 0;                        ///< largest geodesic distance among Q (mesh units)
   double area = 0;                         ///< surface area (mesh units)
-  std::vector<double> eigenvalues;         ///< lambda_1..lambda_k of the mesh
+  /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues)
+  /// (fewer on a mesh with fewer vertices)
+  std::vector<double> eigenvalues;
   Fiedler_feature fiedler;                 ///< FV feature, computed once here
   Stage_timings timings;
 
