@@ -189,7 +189,9 @@ void bind_descriptors(py::module_& m) {
         return dissimilarity(*a, *b, matching);
       }, py::arg("a"), py::arg("b"), py::arg("method") = "bgm",
       "The dissimilarity of two descriptors made with equal parameters: 'bgm' (bipartite matching of the\n"
-      "PSSDs, delta*) or 'fv' (Fiedler-ordered L1, delta_L*) (isomatch::dissimilarity, paper §4.2).\n"
+      "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'shapedna' (the area-scaled\n"
+      "eigenvalues 2..11, Euclidean) or 'combined' (geometric mean of bgm per reference point and\n"
+      "shapedna) (isomatch::dissimilarity).\n"
       "Raises InputError if their parameters differ, ParameterError for another method.");
 
   m.def("correspondence", [](const Descriptor_pointer& a, const Descriptor_pointer& b) {
