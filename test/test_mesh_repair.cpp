@@ -15,7 +15,10 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
+
 using namespace isomatch;
+using test_support::sphere_relative_error;
 
 namespace {
 
@@ -41,16 +44,6 @@ std::vector<double> eigenvalues_of(const Mesh& mesh, int k = 16) {
 double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
   double worst = 0;
   for (std::size_t i = 1; i < std::min(a.size(), b.size()); ++i) worst = std::max(worst, std::abs(a[i] - b[i]) / b[i]);
-  return worst;
-}
-
-/// Largest relative error of the unit sphere's eigenvalues l(l+1), l = 1..3 (multiplicity 2l+1).
-double sphere_relative_error(const std::vector<double>& eigenvalues) {
-  double worst = std::abs(eigenvalues[0]);
-  std::size_t i = 1;
-  for (int l = 1; l <= 3; ++l)
-    for (int copy = 0; copy < 2 * l + 1; ++copy, ++i)
-      worst = std::max(worst, std::abs(eigenvalues[i] - l * (l + 1)) / (l * (l + 1)));
   return worst;
 }
 

@@ -54,16 +54,6 @@ std::string vertex_only_ply(const std::vector<std::array<double, 3>>& points) {
   return out.str();
 }
 
-/// Largest relative error of the unit sphere's eigenvalues l(l+1), l = 1..3 (multiplicity 2l+1).
-double sphere_relative_error(const std::vector<double>& eigenvalues) {
-  double worst = std::abs(eigenvalues[0]);
-  std::size_t i = 1;
-  for (int l = 1; l <= 3; ++l)
-    for (int copy = 0; copy < 2 * l + 1; ++copy, ++i)
-      worst = std::max(worst, std::abs(eigenvalues[i] - l * (l + 1)) / (l * (l + 1)));
-  return worst;
-}
-
 template <typename Read>
 void expect_input_error(Read&& read, const std::string& fragment) {
   try {

@@ -6,6 +6,7 @@
 #include <isomatch/mesh.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -98,6 +99,16 @@ inline Command_result run_command(const std::string& executable, const std::stri
   r.out = read_bytes(out);
   r.err = read_bytes(err);
   return r;
+}
+
+/// Largest relative error of the unit sphere's eigenvalues l(l+1), l = 1..3 (multiplicity 2l+1).
+inline double sphere_relative_error(const std::vector<double>& eigenvalues) {
+  double worst = std::abs(eigenvalues[0]);
+  std::size_t i = 1;
+  for (int l = 1; l <= 3; ++l)
+    for (int copy = 0; copy < 2 * l + 1; ++copy, ++i)
+      worst = std::max(worst, std::abs(eigenvalues[i] - l * (l + 1)) / (l * (l + 1)));
+  return worst;
 }
 
 }  // namespace test_support
