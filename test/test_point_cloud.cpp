@@ -9,7 +9,9 @@
 #include <isomatch/spectrum.h>
 
 #include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/iterator.h>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -107,6 +109,8 @@ BOOST_AUTO_TEST_CASE(xyz_and_pts_text) {
   expect_input_error([&] { read_point_cloud(folder.file("columns.xyz")); }, "line 2: 4 numbers, the first point has 3");
   write_bytes(folder.file("word.xyz"), "0 0 0\n1 zero 0\n");
   expect_input_error([&] { read_point_cloud(folder.file("word.xyz")); }, "line 2: expected a number, found 'zero'");
+  write_bytes(folder.file("inf.pts"), "inf\n0 0 0\n1 0 0\n0 1 0\n");  // not a point count: no conversion to an integer
+  expect_input_error([&] { read_point_cloud(folder.file("inf.pts")); }, "a point needs x y z, the line holds 1 numbers");
   write_bytes(folder.file("short.xyz"), "0 0\n");
   expect_input_error([&] { read_point_cloud(folder.file("short.xyz")); }, "a point needs x y z");
   write_bytes(folder.file("nan.xyz"), "0 0 0\n1 nan 0\n0 1 0\n0 0 1\n");
@@ -117,4 +121,36 @@ BOOST_AUTO_TEST_CASE(xyz_and_pts_text) {
   write_bytes(folder.file("three.xyz"), "0 0 0\n1 0 0\n0 1 0\n");
   expect_input_error([&] { read_mesh(folder.file("three.xyz")); }, "no faces, and its 3 points span no surface");
   BOOST_TEST(mesh_name_from_path("scans/bunny.xyz.gz") == "bunny");
+}
+
+BOOST_AUTO_TEST_CASE(reconstruction_is_the_same_in_every_run) {
+  // Points on a grid over the faces of a cube: many Delaunay facets of equal radius, the ties
+  // that CGAL would otherwise take in heap-address order.
+  std::vector<std::array<double, 3>> points;
+  const int n = 7;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= n; ++k)
+        if (i == 0 || i == n || j == 0 || j == n || k == 0 || k == n) points.push_back({double(i), double(j), double(k)});
+  Temporary_folder folder("point_cloud");
+  write_bytes(folder.file("cube.xyz"), xyz_text(points, false));
+  auto faces_of = [&] {
+    std::vector<std::array<std::size_t, 3>> faces;
+    const Mesh mesh = read_mesh(folder.file("cube.xyz"));
+    for (Mesh::Face_index f : mesh.faces()) {
+      std::array<std::size_t, 3> corners{};
+      std::size_t c = 0;
+      for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) corners[c++] = std::size_t(v);
+      faces.push_back(corners);
+    }
+    return faces;
+  };
+  const auto first = faces_of();
+  BOOST_TEST(!first.empty());
+  // Other heap states: blocks of several sizes kept alive between the reads.
+  std::vector<std::vector<char>> held;
+  for (int run = 1; run <= 4; ++run) {
+    for (int b = 0; b < 50 * run; ++b) held.emplace_back(std::size_t(24 + 40 * ((b * 7919 + run) % 97)));
+    BOOST_TEST((faces_of() == first), "run " << run << " built another surface");
+  }
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
 
 namespace isomatch {
 namespace internal {
@@ -41,8 +42,10 @@ Polygon_soup read_xyz(const std::string& path, const std::string& content) {
       p = next;
     }
     if (values.empty()) continue;
-    if (soup.points.empty() && declared < 0 && values.size() == 1 && values[0] >= 0 &&
-        values[0] == static_cast<double>(static_cast<long long>(values[0]))) {
+    // The range check comes first: converting inf, NaN or a value beyond 2^53 to an integer is
+    // undefined behaviour.
+    if (soup.points.empty() && declared < 0 && values.size() == 1 && values[0] >= 0 && values[0] < 0x1p53 &&
+        values[0] == std::floor(values[0])) {
       declared = static_cast<long long>(values[0]);  // the point count of a .pts header
       continue;
     }
