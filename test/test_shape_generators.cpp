@@ -334,7 +334,8 @@ bool same_bits(const Mesh& a, const Mesh& b) {
   return x.points == y.points && x.triangles == y.triangles;
 }
 
-// The default database, generated once for the test cases that only read it.
+// The default database, generated once for the test cases that only read it. They carry the label
+// synthetic_database_meshing, which the sanitizer job leaves out (test/CMakeLists.txt).
 const std::vector<isomatch::Synthetic_shape>& default_database() {
   static const std::vector<isomatch::Synthetic_shape> database = isomatch::make_synthetic_database();
   return database;
@@ -342,7 +343,8 @@ const std::vector<isomatch::Synthetic_shape>& default_database() {
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(synthetic_database_lists_classes_and_poses_in_order) {
+BOOST_AUTO_TEST_CASE(synthetic_database_lists_classes_and_poses_in_order,
+                     *boost::unit_test::label("synthetic_database_meshing")) {
   const std::vector<std::string> classes = isomatch::synthetic_class_names();
   BOOST_TEST(classes.size() >= 5u);
   BOOST_TEST(std::set<std::string>(classes.begin(), classes.end()).size() == classes.size());
@@ -360,7 +362,8 @@ BOOST_AUTO_TEST_CASE(synthetic_database_lists_classes_and_poses_in_order) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(synthetic_meshes_are_clean_closed_spheres) {
+BOOST_AUTO_TEST_CASE(synthetic_meshes_are_clean_closed_spheres,
+                     *boost::unit_test::label("synthetic_database_meshing")) {
   const isomatch::Synthetic_database_options defaults;
   for (const auto& shape : default_database()) {
     BOOST_TEST_CONTEXT(shape.name) {
@@ -388,7 +391,8 @@ BOOST_AUTO_TEST_CASE(synthetic_meshes_are_clean_closed_spheres) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(synthetic_poses_are_nearly_isometric_and_classes_differ) {
+BOOST_AUTO_TEST_CASE(synthetic_poses_are_nearly_isometric_and_classes_differ,
+                     *boost::unit_test::label("synthetic_database_meshing")) {
   const auto& database = default_database();
   const isomatch::Synthetic_database_options defaults;
   std::vector<std::vector<double>> descriptors;
@@ -443,7 +447,7 @@ BOOST_AUTO_TEST_CASE(synthetic_poses_are_nearly_isometric_and_classes_differ) {
 BOOST_AUTO_TEST_CASE(synthetic_database_is_deterministic_and_seeded) {
   isomatch::Synthetic_database_options options;
   options.poses_per_class = 2;
-  options.target_vertices = 1000;
+  options.target_vertices = 500;  // the smallest allowed: this case meshes several databases
   const auto first = isomatch::make_synthetic_database(options);
   const auto second = isomatch::make_synthetic_database(options);
   BOOST_TEST_REQUIRE(first.size() == second.size());
@@ -467,7 +471,7 @@ BOOST_AUTO_TEST_CASE(synthetic_database_is_deterministic_and_seeded) {
 BOOST_AUTO_TEST_CASE(synthetic_noise_moves_vertices_along_normals_only) {
   isomatch::Synthetic_database_options options;
   options.poses_per_class = 2;
-  options.target_vertices = 1000;
+  options.target_vertices = 500;  // the smallest allowed: this case meshes several databases
   const auto clean = isomatch::make_synthetic_database(options);
   options.noise = 0.2;
   const auto noisy = isomatch::make_synthetic_database(options);

@@ -47,7 +47,9 @@ double number_after(const std::string& text, const std::string& anchor, const st
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(synthetic_run_writes_every_output_in_the_issue_schema) {
+// Labelled synthetic_database_meshing: left out by the sanitizer job (test/CMakeLists.txt).
+BOOST_AUTO_TEST_CASE(synthetic_run_writes_every_output_in_the_issue_schema,
+                     *boost::unit_test::label("synthetic_database_meshing")) {
   Temporary_folder scratch("benchmark_synthetic");
   const Command_result r =
       benchmark("--poses 2 --methods OurBGM,OurFV,Reuter06 --jobs 2 --out " + quoted(scratch / "out"), scratch);

@@ -139,7 +139,7 @@ BOOST_AUTO_TEST_CASE(index_skips_a_corrupt_mesh_lists_it_and_resumes) {
   // A folder input: every mesh inside, the broken one reported, the others indexed, exit 1.
   const Result first = w.run(command);
   BOOST_TEST(first.code == 1);
-  BOOST_TEST(matches(first.out, R"(\{"indexed": 5, "kept": 0, "failed": \[\{"file": "[^"]*/broken\.off", "error": "[^"]+"\}\], "seconds": )" +
+  BOOST_TEST(matches(first.out, R"(\{"indexed": 5, "kept": 0, "failed": \[\{"file": "[^"]*/broken\.off", "error": "[^"]+"\}\], "changed": \[\], "seconds": )" +
                                     number + R"(\}\n)"));
   BOOST_TEST(first.err.find("broken.off") != std::string::npos);
   const std::vector<std::string> expected = {"ellipsoid.isod", "flat_strip.isod", "isomatch_database.txt",
@@ -196,6 +196,31 @@ BOOST_AUTO_TEST_CASE(index_reads_lists_of_meshes) {
   BOOST_TEST(w.run("index @" + quoted(folder + "/bad_list.txt") + " -o " + quoted(folder + "/db2")).code == 1);
   BOOST_TEST(w.run("index @" + quoted(folder + "/missing.txt") + " -o " + quoted(folder + "/db2")).code == 1);
   BOOST_TEST(!fs::exists(folder + "/db2"));
+}
+
+BOOST_AUTO_TEST_CASE(index_lists_what_validation_repaired) {
+  const Workspace& w = workspace();
+  const std::string folder = w.folder("index_repairs");
+  // The sphere with its last face written twice: removed, and said so.
+  std::istringstream off(read_bytes(w.mesh("sphere")));
+  std::string magic, line;
+  std::size_t vertices = 0, faces = 0, edges = 0;
+  off >> magic >> vertices >> faces >> edges;
+  std::getline(off, line);
+  std::vector<std::string> body;
+  while (std::getline(off, line))
+    if (!line.empty()) body.push_back(line);
+  BOOST_TEST_REQUIRE(body.size() == vertices + faces);
+  std::string text = magic + "\n" + std::to_string(vertices) + " " + std::to_string(faces + 1) + " 0\n";
+  for (const auto& l : body) text += l + "\n";
+  write_bytes(folder + "/twice.off", text + body.back() + "\n");
+  const Result r = w.run("index " + quoted(folder + "/twice.off") + " " + quoted(w.mesh("torus")) + " -o " +
+                         quoted(folder + "/db") + small_options + " --json");
+  BOOST_TEST(r.code == 0);
+  BOOST_TEST(matches(r.out, R"(.*"changed": \[\{"file": "[^"]*/twice\.off", "changes": \["1 duplicated faces removed"\]\}\].*\n)"),
+             r.out);
+  BOOST_TEST(r.err.find("twice.off: validation: 1 duplicated faces removed") != std::string::npos, r.err);
+  BOOST_TEST(r.err.find("torus.off: validation") == std::string::npos, r.err);
 }
 
 BOOST_AUTO_TEST_CASE(index_usage_errors) {

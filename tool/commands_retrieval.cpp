@@ -255,6 +255,7 @@ int run_index(int argc, char** argv) {
 
   // Each thread takes whole meshes; the stages inside one mesh are not split among them.
   std::vector<std::string> errors(paths.size());
+  std::vector<std::vector<std::string>> repairs(paths.size());  // what validation changed, per mesh
   Progress progress(todo.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
@@ -262,7 +263,9 @@ int run_index(int argc, char** argv) {
       const std::size_t k = todo[t];
       const Clock::time_point mesh_start = Clock::now();
       try {
-        const Mesh mesh = read_mesh(paths[k], nullptr, parameters::strict(args.flag("strict")));
+        Mesh_report report;
+        const Mesh mesh = read_mesh(paths[k], &report, parameters::strict(args.flag("strict")));
+        repairs[k] = std::move(report.changes);
         Shape_descriptor descriptor = about_file(paths[k], [&] {
           return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
         });
@@ -294,6 +297,10 @@ int run_index(int argc, char** argv) {
         std::cerr << "  " << (errors[k].compare(0, paths[k].size(), paths[k]) == 0 ? "" : paths[k] + ": ") << errors[k]
                   << "\n";
   }
+  // Printed after the run rather than as each mesh finishes, so that threads do not interleave them.
+  for (std::size_t k = 0; k < paths.size(); ++k)
+    if (errors[k].empty())
+      for (const auto& change : repairs[k]) std::cerr << paths[k] << ": validation: " << change << "\n";
   if (args.flag("json")) {
     internal::Json_writer json(std::cout);
     json.begin_object()
@@ -302,6 +309,13 @@ int run_index(int argc, char** argv) {
         .key("failed").begin_array();
     for (std::size_t k = 0; k < paths.size(); ++k)
       if (!errors[k].empty()) json.begin_object().key("file").value(paths[k]).key("error").value(errors[k]).end_object();
+    json.end_array().key("changed").begin_array();
+    for (std::size_t k = 0; k < paths.size(); ++k)
+      if (errors[k].empty() && !repairs[k].empty()) {
+        json.begin_object().key("file").value(paths[k]).key("changes").begin_array();
+        for (const auto& change : repairs[k]) json.value(change);
+        json.end_array().end_object();
+      }
     json.end_array().key("seconds").value(seconds).end_object();
     json.finish();
   } else {
