@@ -324,8 +324,7 @@ std::size_t check_determinism(const std::vector<Shape>& shapes, unsigned jobs) {
     parallel_for(shapes.size(), jobs, "index run " + std::to_string(run + 1), [&](std::size_t k) {
       const Shape& shape = shapes[run == 0 ? k : shapes.size() - 1 - k];
       const Mesh read = shape.path.empty() ? Mesh() : read_mesh(shape.path);
-      Shape_descriptor d = internal::describe_shape(
-          internal::to_triangle_arrays(shape.path.empty() ? shape.mesh : read, parameters::default_values()), parameters);
+      Shape_descriptor d = describe_shape(shape.path.empty() ? shape.mesh : read, parameters);
       d.name = shape.name;
       database.add(d);
     });

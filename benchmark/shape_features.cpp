@@ -29,8 +29,8 @@ struct Sampling_name {
   Sampling_strategy strategy;
   const char* name;  // as in the paper's Table 2
 };
-constexpr Sampling_name samplings[] = {{Sampling_strategy::statistical, "OURS"},
-                                       {Sampling_strategy::farthest_point, "FPS"},
+constexpr Sampling_name samplings[] = {{Sampling_strategy::ours, "OURS"},
+                                       {Sampling_strategy::fps, "FPS"},
                                        {Sampling_strategy::uniform, "UNIF"}};
 
 // The cache file's first line: a change of format, parameters or sample count invalidates it.
@@ -144,11 +144,11 @@ Shape_features shape_features(const std::string& name, const std::string& mesh_p
   const Clock::time_point start = Clock::now();
   const Mesh read = mesh ? Mesh() : read_mesh(mesh_path);
   const Mesh& input = mesh ? *mesh : read;
-  const auto arrays = internal::to_triangle_arrays(input, parameters::default_values());
   Shape_analysis analysis;
-  f.descriptor = internal::describe_shape(arrays, parameters, &analysis);
+  f.descriptor = describe_shape(input, parameters, parameters::default_values(), &analysis);
   f.descriptor.name = name;
   f.extraction_seconds = seconds_since(start);
+  const auto arrays = internal::to_triangle_arrays(input, parameters::default_values());
 
   const Clock::time_point baselines = Clock::now();
   if (families.count("Reuter06")) {
@@ -164,7 +164,7 @@ Shape_features shape_features(const std::string& name, const std::string& mesh_p
       if (families.count("RuSa08")) {
         f.histogram_sets["RuSa08 100 " + suffix] =
             geodesic_distance_histograms(g.topLeftCorner(std::min<Eigen::Index>(100, g.rows()), std::min<Eigen::Index>(100, g.rows())));
-        if (s.strategy == Sampling_strategy::farthest_point)
+        if (s.strategy == Sampling_strategy::fps)
           f.histogram_sets["RuSa08 256 FPS"] = geodesic_distance_histograms(
               g.topLeftCorner(std::min<Eigen::Index>(256, g.rows()), std::min<Eigen::Index>(256, g.rows())));
       }

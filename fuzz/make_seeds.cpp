@@ -366,7 +366,7 @@ void add_descriptor_seeds(Corpus& corpus) {
   isomatch::Shape_descriptor single;
   single.name = "single";
   single.parameters.histogram_bins = 2;
-  single.parameters.reference_points = 1;
+  single.parameters.number_of_reference_points = 1;
   single.pssd = isomatch::Descriptor_matrix::Constant(1, 6, 0.5);
   single.reference_geodesics = Eigen::MatrixXd::Zero(1, 1);
   single.samples = {{0.0, 0.0, 0.0}, {1.0, 0.0, 0.0}};

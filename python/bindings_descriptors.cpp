@@ -90,7 +90,7 @@ Matching_method method_argument(const std::string& method) { return parse_matchi
 Descriptor_pointer describe_mesh(const Python_mesh& mesh, const Descriptor_parameters& parameters) {
   py::gil_scoped_release release;
   auto descriptor = std::make_shared<Shape_descriptor>(
-      internal::describe_shape(internal::to_triangle_arrays(mesh.mesh, isomatch::parameters::default_values()), parameters));
+      describe_shape(mesh.mesh, parameters));
   descriptor->name = mesh.name;
   return descriptor;
 }

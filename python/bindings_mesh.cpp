@@ -222,7 +222,7 @@ void bind_mesh(py::module_& m) {
                                                      .random_seed(random_seed))};
       }, py::arg("mesh"), py::arg("esig_surface_points") = defaults.esig_surface_points,
       py::arg("esig_use_mesh_vertices") = defaults.esig_use_mesh_vertices,
-      py::arg("esig_neighbors") = defaults.esig_neighbors, py::arg("random_seed") = defaults.seed,
+      py::arg("esig_neighbors") = defaults.esig_neighbors, py::arg("random_seed") = defaults.random_seed,
       "The eSIG of a mesh (isomatch::build_esig), by default as the descriptor pipeline builds it.\n"
       "Raises ParameterError for settings out of range.");
 }

@@ -132,7 +132,7 @@ Eigen::MatrixXd sample_geodesic_distances(const Triangle_arrays& mesh, const Sha
                                           Sampling_strategy strategy, std::size_t count,
                                           const Descriptor_parameters& parameters) {
   Sampling_options options = sampling_options(parameters);
-  options.strategy = strategy;
+  options.sampling_strategy = strategy;
   options.maximum_number_of_samples = count;
   return sample_shape(mesh, analysis.graph, analysis.anchors, options).distances;
 }

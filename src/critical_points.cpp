@@ -119,14 +119,14 @@ Critical_points classify_critical_points(const internal::Triangle_arrays& mesh, 
       max_variation = std::max(max_variation, std::abs(f[links.ring[k]] - f[v]));
 
   Critical_points result;
-  result.simplification = options.simplification;
-  result.epsilon = options.simplification == Critical_point_simplification::none ? 0.0
+  result.critical_point_simplification = options.critical_point_simplification;
+  result.epsilon = options.critical_point_simplification == Critical_point_simplification::none ? 0.0
                                                                                   : options.epsilon_ratio * max_variation;
   const double epsilon = result.epsilon;
   result.type.resize(n);
   result.saddle_multiplicity.resize(n);
 
-  const bool literal = options.simplification == Critical_point_simplification::paper_epsilon && epsilon > 0;
+  const bool literal = options.critical_point_simplification == Critical_point_simplification::paper_epsilon && epsilon > 0;
   for (std::uint32_t v = 0; v < n; ++v) {
     if (literal) {
       classify_vertex(
@@ -143,7 +143,7 @@ Critical_points classify_critical_points(const internal::Triangle_arrays& mesh, 
     }
   }
 
-  if (options.simplification == Critical_point_simplification::persistence && epsilon > 0) {
+  if (options.critical_point_simplification == Critical_point_simplification::persistence && epsilon > 0) {
     internal::Persistence_pairs pairs = internal::persistence_pairs(links, f);
     std::vector<internal::Persistence_pair> cancel;
     for (const auto* list : {&pairs.minima, &pairs.maxima})

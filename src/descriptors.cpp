@@ -16,37 +16,14 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 namespace isomatch {
 
-bool Descriptor_parameters::operator==(const Descriptor_parameters& o) const {
-  return number_of_eigenfunctions == o.number_of_eigenfunctions && lumped_mass == o.lumped_mass &&
-         simplification == o.simplification && epsilon_ratio == o.epsilon_ratio &&
-         esig_surface_points == o.esig_surface_points && esig_use_mesh_vertices == o.esig_use_mesh_vertices &&
-         esig_neighbors == o.esig_neighbors && seed == o.seed && anchor_threshold_samples == o.anchor_threshold_samples &&
-         sampling == o.sampling && chi2_threshold == o.chi2_threshold &&
-         maximum_number_of_samples == o.maximum_number_of_samples && histogram_bins == o.histogram_bins &&
-         reference_points == o.reference_points;
-}
-
-std::string Descriptor_parameters::to_string() const {
-  static const char* strategies[] = {"ours", "fps", "uniform"};
-  static const char* simplifications[] = {"none", "paper", "persistence"};
-  std::ostringstream s;
-  s.precision(17);
-  s << "eigenfunctions=" << number_of_eigenfunctions << " lumped=" << lumped_mass
-    << " simplification=" << simplifications[static_cast<int>(simplification)] << " epsilon_ratio=" << epsilon_ratio
-    << " esig_points=" << esig_surface_points << " esig_vertices=" << esig_use_mesh_vertices
-    << " esig_neighbors=" << esig_neighbors << " seed=" << seed << " anchor_threshold_samples=" << anchor_threshold_samples
-    << " sampling=" << strategies[static_cast<int>(sampling)] << " chi2_threshold=" << chi2_threshold
-    << " max_samples=" << maximum_number_of_samples << " bins=" << histogram_bins << " refs=" << reference_points;
-  return s.str();
-}
-
 Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const Shape_samples& samples,
-                                                std::size_t reference_points, int bins) {
+                                                std::size_t number_of_reference_points, int bins) {
   const std::size_t m = samples.number_of_samples();
-  const std::size_t r = std::min(reference_points, m);
+  const std::size_t r = std::min(number_of_reference_points, m);
   Descriptor_matrix pssd(static_cast<Eigen::Index>(r), bins + 4);
   // Cells of the Voronoi diagram of the whole Q: accumulate first and second moments per cell,
   // about the cell's sample: moments about the origin lose the cell's small variances to
@@ -92,29 +69,47 @@ Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const S
   return pssd;
 }
 
-namespace internal {
+Spectrum_options spectrum_options(const Descriptor_parameters& p) {
+  Spectrum_options spectrum;
+  spectrum.number_of_eigenfunctions = p.number_of_eigenfunctions;
+  spectrum.lumped_mass = p.lumped_mass;
+  return spectrum;
+}
+
+Critical_point_options critical_point_options(const Descriptor_parameters& p) {
+  Critical_point_options critical;
+  critical.critical_point_simplification = p.critical_point_simplification;
+  critical.epsilon_ratio = p.epsilon_ratio;
+  return critical;
+}
+
+Esig_options esig_options(const Descriptor_parameters& p) {
+  Esig_options esig;
+  esig.esig_surface_points = p.esig_surface_points;
+  esig.esig_use_mesh_vertices = p.esig_use_mesh_vertices;
+  esig.esig_neighbors = p.esig_neighbors;
+  esig.random_seed = p.random_seed;
+  return esig;
+}
 
 Sampling_options sampling_options(const Descriptor_parameters& p) {
   Sampling_options sampling;
-  sampling.strategy = p.sampling;
+  sampling.sampling_strategy = p.sampling_strategy;
   sampling.number_of_eigenfunctions = p.number_of_eigenfunctions;
   sampling.anchor_threshold_samples = p.anchor_threshold_samples;
   sampling.histogram_bins = p.histogram_bins;
   sampling.chi2_threshold = p.chi2_threshold;
   sampling.maximum_number_of_samples = p.maximum_number_of_samples;
-  sampling.seed = p.seed;
+  sampling.random_seed = p.random_seed;
   return sampling;
 }
+
+namespace internal {
 
 Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_parameters& p, Shape_analysis* analysis) {
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
-  if (p.reference_points < 1) throw Parameter_error("number_of_reference_points must be at least 1");
-  if (p.histogram_bins < 1 || p.histogram_bins > 100000) throw Parameter_error("histogram_bins must be in [1, 100000]");
-  if (p.number_of_eigenfunctions < 2)
-    throw Parameter_error("number_of_eigenfunctions must be at least 2 (anchors come from eigenfunctions 2..k)");
-  if (p.maximum_number_of_samples < 2)
-    throw Parameter_error("maximum_number_of_samples must be at least 2 (the descriptors are distances between samples)");
+  validate_descriptor_parameters(p);
 
   Shape_descriptor descriptor;
   descriptor.parameters = p;
@@ -122,29 +117,24 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   Shape_analysis& a = analysis ? *analysis : local;
 
   const Clock::time_point t0 = Clock::now();
-  Spectrum_options spectrum_options;
+  Spectrum_options spectrum = spectrum_options(p);
   // One solve for both uses: the anchors take eigenfunctions 2..number_of_eigenfunctions
   // (select_anchors() reads no further), the descriptor keeps stored_eigenvalues eigenvalues.
-  spectrum_options.number_of_eigenfunctions = std::min<int>(std::max(p.number_of_eigenfunctions, stored_eigenvalues),
-                                                            static_cast<int>(mesh.number_of_vertices()));
-  spectrum_options.lumped_mass = p.lumped_mass;
-  Esig_options esig_options;
-  esig_options.surface_points = p.esig_surface_points;
-  esig_options.use_mesh_vertices = p.esig_use_mesh_vertices;
-  esig_options.neighbors = p.esig_neighbors;
-  esig_options.seed = p.seed;
+  spectrum.number_of_eigenfunctions = std::min<int>(std::max(p.number_of_eigenfunctions, stored_eigenvalues),
+                                                    static_cast<int>(mesh.number_of_vertices()));
+  const Esig_options esig = esig_options(p);
   // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in
   // about the time of the longer one). Neither reads the other's data, so the results are the
   // same bits as one after the other.
   auto compute_spectrum = [&] {
     const Clock::time_point start = Clock::now();
-    a.spectrum = laplace_beltrami_spectrum(mesh, spectrum_options);
+    a.spectrum = laplace_beltrami_spectrum(mesh, spectrum);
     descriptor.timings.spectrum = seconds(start, Clock::now());
   };
   auto compute_esig = [&] {
     const Clock::time_point start = Clock::now();
-    a.graph = build_esig(mesh, esig_options);
+    a.graph = build_esig(mesh, esig);
     descriptor.timings.esig = seconds(start, Clock::now());
   };
 #if defined(ISOMATCH_HAS_TBB)
@@ -156,16 +146,13 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   const Clock::time_point t2 = Clock::now();
 
   const Sampling_options sampling = sampling_options(p);
-  Critical_point_options critical;
-  critical.simplification = p.simplification;
-  critical.epsilon_ratio = p.epsilon_ratio;
-  if (p.sampling == Sampling_strategy::statistical)
-    a.anchors = select_anchors(mesh, vertex_links(mesh), a.spectrum, a.graph, sampling, critical);
+  if (p.sampling_strategy == Sampling_strategy::ours)
+    a.anchors = select_anchors(mesh, vertex_links(mesh), a.spectrum, a.graph, sampling, critical_point_options(p));
   const Clock::time_point t3 = Clock::now();
   a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
   const Clock::time_point t4 = Clock::now();
 
-  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, p.reference_points, p.histogram_bins);
+  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, p.number_of_reference_points, p.histogram_bins);
   const Eigen::Index r = descriptor.pssd.rows();
   descriptor.reference_geodesics = a.samples.distances.topLeftCorner(r, r) / a.samples.g_max;
   descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
@@ -281,6 +268,48 @@ class Byte_reader {
   std::size_t m_offset = 0;
 };
 
+// The parameter fields, one per entry of internal/descriptor_parameter_list.h in its order, each
+// encoded by its type: int as i32, bool and enumerations as u8, double as f64, sizes and the
+// seed as u64 (doc/isod_format.md).
+void write_field(Byte_writer& w, int v) { w.i32(v); }
+void write_field(Byte_writer& w, bool v) { w.u8(v); }
+void write_field(Byte_writer& w, double v) { w.f64(v); }
+void write_field(Byte_writer& w, std::uint64_t v) { w.u64(v); }
+void write_field(Byte_writer& w, Critical_point_simplification v) { w.u8(static_cast<std::uint8_t>(v)); }
+void write_field(Byte_writer& w, Sampling_strategy v) { w.u8(static_cast<std::uint8_t>(v)); }
+static_assert(std::is_same_v<std::size_t, std::uint64_t>, "sizes are stored as u64 by the std::uint64_t overloads");
+
+void read_field(Byte_reader& r, const char*, int& v) { v = r.i32(); }
+void read_field(Byte_reader& r, const char*, bool& v) { v = r.u8() != 0; }
+void read_field(Byte_reader& r, const char*, double& v) { v = r.f64(); }
+void read_field(Byte_reader& r, const char*, std::uint64_t& v) { v = r.u64(); }
+template <typename Enum, Enum last>
+void read_enumerator(Byte_reader& r, const char* name, Enum& v) {
+  const std::uint8_t value = r.u8();
+  if (value > static_cast<std::uint8_t>(last)) r.fail(std::string("unknown ") + name);
+  v = static_cast<Enum>(value);
+}
+void read_field(Byte_reader& r, const char* name, Critical_point_simplification& v) {
+  read_enumerator<Critical_point_simplification, Critical_point_simplification::persistence>(r, name, v);
+}
+void read_field(Byte_reader& r, const char* name, Sampling_strategy& v) {
+  read_enumerator<Sampling_strategy, Sampling_strategy::uniform>(r, name, v);
+}
+
+void write_parameters(Byte_writer& w, const Descriptor_parameters& p) {
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
+  write_field(w, p.name);
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+}
+
+void read_parameters(Byte_reader& r, Descriptor_parameters& p) {
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
+  read_field(r, #name, p.name);
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+}
+
 }  // namespace
 
 void write_descriptor(const std::string& path, const Shape_descriptor& d) {
@@ -288,21 +317,7 @@ void write_descriptor(const std::string& path, const Shape_descriptor& d) {
   w.bytes(isod_magic, 4);
   w.u32(isod_format_version);
   w.text(d.name);
-  const Descriptor_parameters& p = d.parameters;
-  w.i32(p.number_of_eigenfunctions);
-  w.u8(p.lumped_mass);
-  w.u8(static_cast<std::uint8_t>(p.simplification));
-  w.f64(p.epsilon_ratio);
-  w.u64(p.esig_surface_points);
-  w.u8(p.esig_use_mesh_vertices);
-  w.i32(p.esig_neighbors);
-  w.u64(p.seed);
-  w.u64(p.anchor_threshold_samples);
-  w.u8(static_cast<std::uint8_t>(p.sampling));
-  w.f64(p.chi2_threshold);
-  w.u64(p.maximum_number_of_samples);
-  w.i32(p.histogram_bins);
-  w.u64(p.reference_points);
+  write_parameters(w, d.parameters);
   const std::size_t r = static_cast<std::size_t>(d.pssd.rows()), cols = static_cast<std::size_t>(d.pssd.cols());
   w.u64(r);
   w.u64(cols);
@@ -353,25 +368,8 @@ Shape_descriptor read_descriptor(const std::string& path) {
   r.u32();  // version
   Shape_descriptor d;
   d.name = r.text();
-  Descriptor_parameters& p = d.parameters;
-  p.number_of_eigenfunctions = r.i32();
-  p.lumped_mass = r.u8() != 0;
-  const std::uint8_t simplification = r.u8();
-  if (simplification > 2) r.fail("unknown simplification");
-  p.simplification = static_cast<Critical_point_simplification>(simplification);
-  p.epsilon_ratio = r.f64();
-  p.esig_surface_points = r.u64();
-  p.esig_use_mesh_vertices = r.u8() != 0;
-  p.esig_neighbors = r.i32();
-  p.seed = r.u64();
-  p.anchor_threshold_samples = r.u64();
-  const std::uint8_t sampling = r.u8();
-  if (sampling > 2) r.fail("unknown sampling strategy");
-  p.sampling = static_cast<Sampling_strategy>(sampling);
-  p.chi2_threshold = r.f64();
-  p.maximum_number_of_samples = r.u64();
-  p.histogram_bins = r.i32();
-  p.reference_points = r.u64();
+  read_parameters(r, d.parameters);
+  const Descriptor_parameters& p = d.parameters;
   const std::size_t refs = r.count(8, "reference point");
   const std::size_t cols = r.count(8, "descriptor column");
   if (refs == 0 || static_cast<long long>(cols) != static_cast<long long>(p.histogram_bins) + 4)

@@ -643,14 +643,14 @@ namespace internal {
 Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) {
   const std::size_t nv = mesh.number_of_vertices();
   const std::size_t nf = mesh.number_of_faces();
-  if (options.neighbors < 1)
-    throw Parameter_error("esig_neighbors must be at least 1 (got " + std::to_string(options.neighbors) + ")");
+  if (options.esig_neighbors < 1)
+    throw Parameter_error("esig_neighbors must be at least 1 (got " + std::to_string(options.esig_neighbors) + ")");
   if (options.number_of_threads < 0)
     throw Parameter_error("number_of_threads must be at least 0 (got " + std::to_string(options.number_of_threads) +
                           ")");
   if (nf == 0) throw Invalid_mesh_error("mesh: no face, cannot sample the surface");
   if (nv >= Esig_graph::invalid) throw Invalid_mesh_error("mesh: too many vertices");
-  const std::size_t k = static_cast<std::size_t>(options.neighbors);
+  const std::size_t k = static_cast<std::size_t>(options.esig_neighbors);
   const int threads = options.number_of_threads;
 
   // Isolated vertices have no place on the surface (no face to locate a node, no mesh path).
@@ -687,14 +687,14 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
     graph.vertices.push_back(vertex);
   };
   graph.vertex_nodes.assign(nv, Esig_graph::invalid);
-  if (options.use_mesh_vertices)
+  if (options.esig_use_mesh_vertices)
     for (std::uint32_t v = 0; v < nv; ++v) {
       const auto& t = mesh.triangles[incident_face[v]];
       add_node(incident_face[v], {t[0] == v ? 1.0 : 0.0, t[1] == v ? 1.0 : 0.0, t[2] == v ? 1.0 : 0.0}, v);
       graph.vertex_nodes[v] = v;
     }
   for (const Surface_sample& sample :
-       sample_surface(mesh, cumulative_area, options.surface_points, options.seed, threads))
+       sample_surface(mesh, cumulative_area, options.esig_surface_points, options.random_seed, threads))
     add_node(sample.face, sample.barycentric, Esig_graph::invalid);
 
   // A mesh component without any node would have no distances at all.

@@ -292,14 +292,14 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
   if (options.histogram_bins < 1) throw Parameter_error("histogram_bins must be at least 1");
   Sample_set set(graph);
 
-  if (options.strategy == Sampling_strategy::uniform) {
+  if (options.sampling_strategy == Sampling_strategy::uniform) {
     // eSIG surface points are area-uniform samples already: a seeded random subset of them.
     std::vector<node_index> surface;
     for (node_index v = 0; v < n; ++v)
       if (graph.vertices[v] == Esig_graph::invalid) surface.push_back(v);
     if (surface.empty())
       for (node_index v = 0; v < n; ++v) surface.push_back(v);
-    std::uint64_t state = options.seed ^ 0x5EEDull;
+    std::uint64_t state = options.random_seed ^ 0x5EEDull;
     const std::size_t count = std::min(cap, surface.size());
     for (std::size_t i = 0; i < count; ++i) {  // partial Fisher-Yates, portable across libraries
       const std::size_t j = i + static_cast<std::size_t>(splitmix64(state) % (surface.size() - i));
@@ -310,14 +310,14 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
   }
 
   std::size_t anchor_count = 0;
-  if (options.strategy == Sampling_strategy::statistical) {
+  if (options.sampling_strategy == Sampling_strategy::ours) {
     for (node_index node : anchors.nodes)
       if (set.size() < cap) set.add(node);
     anchor_count = set.size();
   }
   if (set.size() == 0) set.add(default_start(graph));
 
-  if (options.strategy == Sampling_strategy::farthest_point) {
+  if (options.sampling_strategy == Sampling_strategy::fps) {
     while (set.size() < cap) {
       const node_index next = farthest_node(set.voronoi());
       if (!(set.voronoi().distance[next] > 0)) break;

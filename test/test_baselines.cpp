@@ -163,7 +163,7 @@ BOOST_AUTO_TEST_CASE(every_sampling_of_n_points_is_a_prefix_of_a_larger_one) {
   p.esig_surface_points = 2000;
   Shape_analysis analysis;
   internal::describe_shape(arrays, p, &analysis);
-  for (Sampling_strategy s : {Sampling_strategy::statistical, Sampling_strategy::farthest_point, Sampling_strategy::uniform}) {
+  for (Sampling_strategy s : {Sampling_strategy::ours, Sampling_strategy::fps, Sampling_strategy::uniform}) {
     const Eigen::MatrixXd small = internal::sample_geodesic_distances(arrays, analysis, s, 30, p);
     const Eigen::MatrixXd large = internal::sample_geodesic_distances(arrays, analysis, s, 80, p);
     BOOST_REQUIRE(small.rows() == 30);
@@ -182,7 +182,7 @@ BOOST_AUTO_TEST_CASE(geodesic_baselines_see_an_isometric_bending_as_nearly_the_s
     const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
     Shape_analysis analysis;
     internal::describe_shape(arrays, p, &analysis);
-    return internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::farthest_point, 200, p);
+    return internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::fps, 200, p);
   };
   const Eigen::MatrixXd flat = distances(make_flat_strip(4.0, 1.0, 80, 20));
   const Eigen::MatrixXd rolled = distances(make_rolled_strip(4.0, 1.0, 80, 20, 0.9));

@@ -44,7 +44,7 @@ struct Prepared {
 
   Critical_points classify(const std::vector<double>& f, Critical_point_simplification s, double ratio = 0.2) const {
     Critical_point_options options;
-    options.simplification = s;
+    options.critical_point_simplification = s;
     options.epsilon_ratio = ratio;
     return isomatch::classify_critical_points(arrays, links, f.data(), options);
   }
@@ -489,7 +489,7 @@ BOOST_AUTO_TEST_CASE(named_parameters_and_defaults) {
   const Critical_points by_default = isomatch::classify_critical_points(m.mesh, f);
   const Critical_points core = m.classify(f, Critical_point_simplification::persistence, 0.2);
   BOOST_TEST(by_default.type == core.type);
-  BOOST_TEST(by_default.simplification == Critical_point_simplification::persistence);
+  BOOST_TEST(by_default.critical_point_simplification == Critical_point_simplification::persistence);
   const Critical_points literal = isomatch::classify_critical_points(
       m.mesh, f, params::critical_point_simplification(Critical_point_simplification::paper_epsilon).epsilon_ratio(0.1));
   BOOST_TEST(literal.type == m.classify(f, Critical_point_simplification::paper_epsilon, 0.1).type);

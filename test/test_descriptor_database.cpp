@@ -29,7 +29,7 @@ const Matching_method all_methods[] = {Matching_method::bipartite, Matching_meth
 Descriptor_parameters small_parameters() {
   Descriptor_parameters p;
   p.esig_surface_points = 1000;
-  p.reference_points = 20;
+  p.number_of_reference_points = 20;
   p.maximum_number_of_samples = 60;
   return p;
 }
@@ -92,34 +92,34 @@ BOOST_AUTO_TEST_CASE(parameters_text_round_trips) {
   Descriptor_parameters p;
   p.number_of_eigenfunctions = 7;
   p.lumped_mass = true;
-  p.simplification = Critical_point_simplification::paper_epsilon;
+  p.critical_point_simplification = Critical_point_simplification::paper_epsilon;
   p.epsilon_ratio = 0.1 + 0.2;  // not a short decimal: needs all 17 digits
   p.esig_surface_points = 1234;
   p.esig_use_mesh_vertices = true;
   p.esig_neighbors = 11;
-  p.seed = 18446744073709551615ull;
+  p.random_seed = 18446744073709551615ull;
   p.anchor_threshold_samples = 77;
-  p.sampling = Sampling_strategy::uniform;
+  p.sampling_strategy = Sampling_strategy::uniform;
   p.chi2_threshold = 3e-7;
   p.maximum_number_of_samples = 321;
   p.histogram_bins = 9;
-  p.reference_points = 33;
+  p.number_of_reference_points = 33;
   BOOST_TEST((parse_descriptor_parameters(p.to_string(), "test") == p));
   BOOST_TEST((parse_descriptor_parameters(Descriptor_parameters().to_string(), "test") == Descriptor_parameters()));
 }
 
 BOOST_AUTO_TEST_CASE(parameters_text_refuses_what_to_string_does_not_write) {
   const std::string text = Descriptor_parameters().to_string();
-  const std::string without_refs = text.substr(0, text.rfind(" refs="));
+  const std::string without_refs = text.substr(0, text.rfind(" number_of_reference_points="));
   BOOST_CHECK_THROW(parse_descriptor_parameters(without_refs, "test"), Input_error);        // missing key
-  BOOST_CHECK_THROW(parse_descriptor_parameters(text + " refs=100", "test"), Input_error);  // repeated key
+  BOOST_CHECK_THROW(parse_descriptor_parameters(text + " number_of_reference_points=100", "test"), Input_error);  // repeated key
   BOOST_CHECK_THROW(parse_descriptor_parameters(text + " colour=red", "test"), Input_error);  // unknown key
   std::string bad_value = text;
-  bad_value.replace(bad_value.find("bins=20"), 7, "bins=x");
+  bad_value.replace(bad_value.find("histogram_bins=20"), 17, "histogram_bins=x");
   BOOST_CHECK_EXCEPTION(parse_descriptor_parameters(bad_value, "manifest.txt"), Input_error,
                         [](const Input_error& e) { return message_contains(e, "manifest.txt") && message_contains(e, "bins"); });
   std::string bad_choice = text;
-  bad_choice.replace(bad_choice.find("sampling=ours"), 13, "sampling=best");
+  bad_choice.replace(bad_choice.find("sampling_strategy=ours"), 22, "sampling_strategy=best");
   BOOST_CHECK_THROW(parse_descriptor_parameters(bad_choice, "test"), Input_error);
 }
 
@@ -127,7 +127,7 @@ BOOST_AUTO_TEST_CASE(create_writes_a_manifest_that_open_reads) {
   Temporary_folder folder("manifest");
   const std::string db_path = folder / "db/nested";  // parents are created
   Descriptor_parameters p = small_parameters();
-  p.sampling = Sampling_strategy::farthest_point;
+  p.sampling_strategy = Sampling_strategy::fps;
   const Descriptor_database created = Descriptor_database::create(db_path, p);
   BOOST_TEST((created.parameters() == p));
   const std::string manifest = read_bytes((fs::path(db_path) / Descriptor_database::manifest_name).string());
@@ -204,7 +204,7 @@ BOOST_AUTO_TEST_CASE(add_refuses_other_parameters_and_bad_names) {
   Temporary_folder folder("add_refuses");
   const Descriptor_parameters p = small_parameters();
   Descriptor_parameters q = p;
-  q.reference_points = 10;
+  q.number_of_reference_points = 10;
   const Descriptor_database db = Descriptor_database::create(folder / "db", q);
   BOOST_CHECK_EXCEPTION(db.add(shapes()[0]), Parameter_error, [&](const Parameter_error& e) {
     return message_contains(e, p.to_string()) && message_contains(e, q.to_string());
@@ -227,7 +227,7 @@ BOOST_AUTO_TEST_CASE(load_refuses_a_file_of_another_shape_or_other_parameters) {
   BOOST_CHECK_THROW(db.load("renamed"), Input_error);
   // A descriptor with other parameters smuggled into the folder.
   Shape_descriptor other = shapes()[3];
-  other.parameters.seed += 1;
+  other.parameters.random_seed += 1;
   write_descriptor(db.path("torus_thick"), other);
   BOOST_CHECK_THROW(db.load("torus_thick"), Input_error);
   BOOST_CHECK_THROW(db.load_all(), Input_error);
@@ -261,7 +261,7 @@ BOOST_AUTO_TEST_CASE(up_to_date_detection) {
   fs::last_write_time(db.path("sphere"), t0 + std::chrono::seconds(10));
   BOOST_TEST(!db.contains_up_to_date("sphere", mesh_path));
   Shape_descriptor other = shapes()[0];
-  other.parameters.seed += 1;
+  other.parameters.random_seed += 1;
   write_descriptor(db.path("sphere"), other);
   fs::last_write_time(db.path("sphere"), t0 + std::chrono::seconds(10));
   BOOST_TEST(!db.contains_up_to_date("sphere", mesh_path));

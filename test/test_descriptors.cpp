@@ -241,9 +241,9 @@ void check_sample_set(const Esig_graph& graph, const Shape_samples& s) {
 
 Sampling_options sampling_options(Sampling_strategy strategy, std::size_t count, std::uint64_t seed = 20091) {
   Sampling_options options;
-  options.strategy = strategy;
+  options.sampling_strategy = strategy;
   options.maximum_number_of_samples = count;
-  options.seed = seed;
+  options.random_seed = seed;
   return options;
 }
 
@@ -268,14 +268,14 @@ BOOST_AUTO_TEST_CASE(statistical_sampling_starts_with_the_anchors) {
 
   // A cap below what the chi^2 test accepts (several hundred here) is what stops the sampling.
   const Shape_samples capped = internal::sample_shape(shape.arrays, shape.analysis.graph, anchors,
-                                                      sampling_options(Sampling_strategy::statistical, 30));
+                                                      sampling_options(Sampling_strategy::ours, 30));
   BOOST_TEST(capped.number_of_samples() == 30u);
   check_sample_set(shape.analysis.graph, capped);
   // Sampling is incremental: the capped run is the beginning of the full one.
   BOOST_TEST(std::equal(capped.nodes.begin(), capped.nodes.end(), s.nodes.begin()));
   // A cap below the number of anchors keeps the first anchors only.
   const Shape_samples few = internal::sample_shape(shape.arrays, shape.analysis.graph, anchors,
-                                                   sampling_options(Sampling_strategy::statistical, 2));
+                                                   sampling_options(Sampling_strategy::ours, 2));
   BOOST_TEST(few.number_of_samples() == 2u);
   BOOST_TEST(few.anchors == std::min<std::size_t>(2, anchors.nodes.size()));
 }
@@ -284,7 +284,7 @@ BOOST_AUTO_TEST_CASE(farthest_point_sampling_takes_the_farthest_node) {
   const Described_shape& shape = synthetic_shape();
   const Esig_graph& graph = shape.analysis.graph;
   const Shape_samples s = internal::sample_shape(shape.arrays, graph, shape.analysis.anchors,
-                                                 sampling_options(Sampling_strategy::farthest_point, 120));
+                                                 sampling_options(Sampling_strategy::fps, 120));
   BOOST_TEST(s.number_of_samples() == 120u);
   BOOST_TEST(s.anchors == 0u);
   check_sample_set(graph, s);
@@ -353,7 +353,7 @@ namespace {
 void check_pssd(const Shape_descriptor& d, const Shape_analysis& a) {
   const int bins = d.parameters.histogram_bins;
   const std::size_t r = d.number_of_references(), m = a.samples.number_of_samples();
-  BOOST_REQUIRE(r == std::min(d.parameters.reference_points, m));
+  BOOST_REQUIRE(r == std::min(d.parameters.number_of_reference_points, m));
   BOOST_REQUIRE(d.pssd.cols() == bins + 4);
   BOOST_TEST(d.anchors == a.samples.anchors);
   BOOST_TEST(d.samples.size() == m);
@@ -427,7 +427,7 @@ BOOST_AUTO_TEST_CASE(pssd_entries_of_a_synthetic_shape) {
   BOOST_TEST(largest > 0.01);  // a curved surface is not flat in every cell
   // point_statistical_descriptors is what the pipeline stored.
   const Descriptor_matrix again = point_statistical_descriptors(shape.analysis.graph, shape.analysis.samples,
-                                                                shape.descriptor.parameters.reference_points, bins);
+                                                                shape.descriptor.parameters.number_of_reference_points, bins);
   BOOST_TEST((again == shape.descriptor.pssd));
   // Fewer reference points than samples: the first rows.
   const Descriptor_matrix ten = point_statistical_descriptors(shape.analysis.graph, shape.analysis.samples, 10, bins);
@@ -523,8 +523,8 @@ BOOST_AUTO_TEST_CASE(isometric_strips_have_close_descriptors) {
   auto bgm = [](const Shape_descriptor& a, const Shape_descriptor& b) {
     return bipartite_matching_dissimilarity(a.pssd, b.pssd).dissimilarity;
   };
-  for (Sampling_strategy strategy : {Sampling_strategy::statistical, Sampling_strategy::farthest_point}) {
-    const bool ours = strategy == Sampling_strategy::statistical;
+  for (Sampling_strategy strategy : {Sampling_strategy::ours, Sampling_strategy::fps}) {
+    const bool ours = strategy == Sampling_strategy::ours;
     BOOST_TEST_CONTEXT((ours ? "statistical" : "farthest point")) {
       auto np = [&](std::uint64_t seed) { return test_parameters().sampling_strategy(strategy).random_seed(seed); };
       const Shape_descriptor flat = describe_shape(flat_mesh, np(20091)), rolled = describe_shape(rolled_mesh, np(20091));
@@ -719,4 +719,90 @@ BOOST_AUTO_TEST_CASE(parameters_are_validated) {
   b.chi2_threshold = 2e-5;
   BOOST_TEST((a != b));
   BOOST_TEST(a.to_string() != b.to_string());
+}
+
+BOOST_AUTO_TEST_CASE(the_struct_entry_point_equals_the_named_parameters) {
+  const Described_shape& shape = synthetic_shape();
+  Descriptor_parameters p;
+  p.esig_surface_points = 1500;  // test_parameters()
+  BOOST_TEST((descriptor_parameters(test_parameters()) == p));
+  const Shape_descriptor by_struct = [&] {
+    Shape_descriptor d = describe_shape(shape.mesh, p);
+    d.name = "synthetic";
+    return d;
+  }();
+  require_identical(by_struct, shape.descriptor);
+}
+
+BOOST_AUTO_TEST_CASE(every_parameter_has_one_name_in_the_pack_the_text_and_the_file) {
+  // Each parameter set to a value other than its default, through its named parameter: the pack,
+  // the text form and the .isod fields all carry it (a parameter left out of one of them would
+  // come back at its default).
+  Descriptor_parameters p;
+  p.number_of_eigenfunctions = 7;
+  p.lumped_mass = true;
+  p.critical_point_simplification = Critical_point_simplification::paper_epsilon;
+  p.epsilon_ratio = 0.1 + 0.2;
+  p.esig_surface_points = 1234;
+  p.esig_use_mesh_vertices = true;
+  p.esig_neighbors = 11;
+  p.random_seed = 18446744073709551615ull;
+  p.anchor_threshold_samples = 77;
+  p.sampling_strategy = Sampling_strategy::uniform;
+  p.chi2_threshold = 3e-7;
+  p.maximum_number_of_samples = 321;
+  p.histogram_bins = 9;
+  p.number_of_reference_points = 33;
+  const auto np = parameters::number_of_eigenfunctions(7)
+                      .lumped_mass(true)
+                      .critical_point_simplification(Critical_point_simplification::paper_epsilon)
+                      .epsilon_ratio(0.1 + 0.2)
+                      .esig_surface_points(1234)
+                      .esig_use_mesh_vertices(true)
+                      .esig_neighbors(11)
+                      .random_seed(18446744073709551615ull)
+                      .anchor_threshold_samples(77)
+                      .sampling_strategy(Sampling_strategy::uniform)
+                      .chi2_threshold(3e-7)
+                      .maximum_number_of_samples(321)
+                      .histogram_bins(9)
+                      .number_of_reference_points(33);
+  BOOST_TEST((descriptor_parameters(np) == p));
+  const Descriptor_parameters defaults;
+  BOOST_TEST(p.to_string() != defaults.to_string());
+  // Every member differs from its default, so each alone makes the text and == differ.
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
+  {                                                                                                    \
+    Descriptor_parameters one;                                                                          \
+    one.name = p.name;                                                                                  \
+    BOOST_TEST_CONTEXT(#name) {                                                                         \
+      BOOST_TEST((one != defaults));                                                                    \
+      BOOST_TEST(one.to_string().find(#name "=") != std::string::npos);                                  \
+      BOOST_TEST((parse_descriptor_parameters(one.to_string(), "test") == one));                         \
+    }                                                                                                   \
+  }
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+
+  // Through a file: a descriptor carrying p reads back with p.
+  Shape_descriptor d = synthetic_shape().descriptor;
+  d.parameters = p;
+  d.parameters.histogram_bins = synthetic_shape().descriptor.parameters.histogram_bins;  // must match the PSSD width
+  Temporary_folder folder("parameters");
+  write_descriptor(folder.file("p.isod"), d);
+  BOOST_TEST((read_descriptor(folder.file("p.isod")).parameters == d.parameters));
+  BOOST_CHECK_THROW(set_descriptor_parameter(p, "refs", "10"), Parameter_error);  // one name: no alias
+}
+
+BOOST_AUTO_TEST_CASE(parameter_ranges_come_from_the_list) {
+  Descriptor_parameters p;
+  validate_descriptor_parameters(p);
+  p.esig_neighbors = 0;
+  BOOST_CHECK_THROW(validate_descriptor_parameters(p), Parameter_error);
+  p = Descriptor_parameters();
+  p.epsilon_ratio = -0.5;
+  BOOST_CHECK_THROW(validate_descriptor_parameters(p), Parameter_error);
+  p = Descriptor_parameters();
+  p.histogram_bins = 100001;
+  BOOST_CHECK_THROW(validate_descriptor_parameters(p), Parameter_error);
 }

@@ -190,7 +190,7 @@ Shape_descriptor two_point_descriptor() {
   Shape_descriptor d;
   d.name = "two";
   d.parameters.histogram_bins = 2;
-  d.parameters.reference_points = 2;
+  d.parameters.number_of_reference_points = 2;
   d.pssd.resize(2, 6);
   d.pssd << 0.25, 0.75, 0.75, 0.5, 0.3, 0.1,  //
       0.5, 0.5, 0.5, 0.0, 0.2, 0.9;

@@ -32,7 +32,7 @@ namespace {
 const std::string number = R"(-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)";
 
 /// Small descriptor settings so that every mesh is indexed in a fraction of a second.
-const std::string small_options = " --refs 12 --bins 10 --esig-points 600 --max-samples 40";
+const std::string small_options = " --refs 12 --bins 10 --esig-surface-points 600 --maximum-number-of-samples 40";
 
 Mesh scaled(Mesh mesh, double sx, double sy, double sz) {
   for (auto v : mesh.vertices()) {
@@ -148,7 +148,7 @@ BOOST_AUTO_TEST_CASE(index_skips_a_corrupt_mesh_lists_it_and_resumes) {
   for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"}) {
     const Shape_descriptor d = read_descriptor(db + "/" + name + ".isod");
     BOOST_TEST(d.name == name);
-    BOOST_TEST(d.parameters.reference_points == 12u);
+    BOOST_TEST(d.parameters.number_of_reference_points == 12u);
     BOOST_TEST(d.parameters.histogram_bins == 10);
     BOOST_TEST(d.parameters.esig_surface_points == 600u);
     BOOST_TEST(d.parameters.maximum_number_of_samples == 40u);
@@ -176,8 +176,8 @@ BOOST_AUTO_TEST_CASE(index_skips_a_corrupt_mesh_lists_it_and_resumes) {
   // Other settings on the same database: refused (usage), nothing written.
   const Result other = w.run("index " + quoted(w.mesh("sphere")) + " -o " + quoted(db) + " --refs 13 --bins 10");
   BOOST_TEST(other.code == 2);
-  BOOST_TEST(other.err.find("refs=12") != std::string::npos);
-  BOOST_TEST(other.err.find("refs=13") != std::string::npos);
+  BOOST_TEST(other.err.find("number_of_reference_points=12") != std::string::npos);
+  BOOST_TEST(other.err.find("number_of_reference_points=13") != std::string::npos);
   BOOST_TEST((fs::last_write_time(db + "/sphere.isod") == times["sphere.isod"]));
 }
 
@@ -287,11 +287,11 @@ BOOST_AUTO_TEST_CASE(merge_refuses_other_parameters_and_conflicting_descriptors)
   const Workspace& w = workspace();
   const std::string whole = shared_database(), folder = w.folder("merge_errors");
   const std::string sphere = quoted(w.mesh("sphere")), torus = quoted(w.mesh("torus"));
-  BOOST_TEST_REQUIRE(w.run("index " + sphere + " -o " + quoted(folder + "/refs13") + " --refs 13 --bins 10 --esig-points 600 --max-samples 40").code == 0);
+  BOOST_TEST_REQUIRE(w.run("index " + sphere + " -o " + quoted(folder + "/refs13") + " --refs 13 --bins 10 --esig-surface-points 600 --maximum-number-of-samples 40").code == 0);
   const Result other = w.run("merge " + quoted(whole) + " " + quoted(folder + "/refs13") + " -o " + quoted(folder + "/out"));
   BOOST_TEST(other.code == 2);
-  BOOST_TEST(other.err.find("refs=12") != std::string::npos);
-  BOOST_TEST(other.err.find("refs=13") != std::string::npos);
+  BOOST_TEST(other.err.find("number_of_reference_points=12") != std::string::npos);
+  BOOST_TEST(other.err.find("number_of_reference_points=13") != std::string::npos);
   BOOST_TEST(!fs::exists(folder + "/out"));
   // An existing output made with other parameters is refused as well, and left as it was.
   BOOST_TEST(w.run("merge " + quoted(whole) + " -o " + quoted(folder + "/refs13")).code == 2);
@@ -409,11 +409,11 @@ BOOST_AUTO_TEST_CASE(match_errors_leave_no_output) {
   const std::string csv = quoted(folder + "/pairs.csv");
   // Descriptors of other settings: bad input, and no correspondence file.
   const std::string other = folder + "/other";
-  BOOST_TEST(w.run("index " + quoted(w.mesh("sphere")) + " -o " + quoted(other) + " --refs 8 --bins 10 --esig-points 600 "
-                   "--max-samples 40").code == 0);
+  BOOST_TEST(w.run("index " + quoted(w.mesh("sphere")) + " -o " + quoted(other) + " --refs 8 --bins 10 --esig-surface-points 600 "
+                   "--maximum-number-of-samples 40").code == 0);
   const Result mismatch = w.run("match " + isod(db, "sphere") + " " + isod(other, "sphere") + " --correspondence " + csv);
   BOOST_TEST(mismatch.code == 1);
-  BOOST_TEST(mismatch.err.find("refs=8") != std::string::npos);
+  BOOST_TEST(mismatch.err.find("number_of_reference_points=8") != std::string::npos);
   BOOST_TEST(!fs::exists(folder + "/pairs.csv"));
   // A corrupted descriptor.
   std::string bytes = read_bytes(db + "/torus.isod");
@@ -472,8 +472,8 @@ BOOST_AUTO_TEST_CASE(query_errors) {
   BOOST_TEST(w.run("query " + quoted(db) + " " + isod(db, "torus") + " --top 0").code == 2);
   // An .isod of other settings cannot be ranked against the database.
   const std::string other = folder + "/other";
-  BOOST_TEST(w.run("index " + quoted(w.mesh("torus")) + " -o " + quoted(other) + " --refs 8 --bins 10 --esig-points 600 "
-                   "--max-samples 40").code == 0);
+  BOOST_TEST(w.run("index " + quoted(w.mesh("torus")) + " -o " + quoted(other) + " --refs 8 --bins 10 --esig-surface-points 600 "
+                   "--maximum-number-of-samples 40").code == 0);
   BOOST_TEST(w.run("query " + quoted(db) + " " + isod(other, "torus")).code == 1);
 }
 

@@ -9,7 +9,9 @@
 #include <isomatch/descriptors.h>
 #include <isomatch/mesh_io.h>
 
+#include <set>
 #include <string>
+#include <vector>
 
 namespace isomatch {
 namespace tool {
@@ -33,9 +35,24 @@ int run_query(int argc, char** argv);
 int run_distances(int argc, char** argv);
 int run_evaluate(int argc, char** argv);
 
-/// The descriptor settings of describe, export, index and match (--refs, --bins, --sampling,
-/// --max-samples, --esig-points, --seed) applied over `base`.
+/// The options of the descriptor parameters called `names` (member names; all of them when
+/// empty): the `flag` column of internal/descriptor_parameter_list.h. Each takes one value, in the
+/// text form of Descriptor_parameters::to_string() (booleans 0/1).
+std::set<std::string> descriptor_options(const std::vector<std::string>& names = {});
+
+/// `valued` and the options of every descriptor parameter.
+std::set<std::string> with_descriptor_options(std::set<std::string> valued);
+
+/// Whether any descriptor option is given.
+bool any_descriptor_option(const Arguments& args);
+
+/// The descriptor parameters given as options, applied over `base` (an option not given keeps the
+/// base value), checked by validate_descriptor_parameters().
+/// @throws Usage_error naming the option if a value is malformed or out of range
 Descriptor_parameters descriptor_parameters(const Arguments& args, Descriptor_parameters base = {});
+
+/// One line per descriptor option (`--flag VALUE  help (default ...)`), for the usage text.
+std::string descriptor_options_help();
 
 /// Options every mesh-reading command accepts: --all-components, --strict.
 extern const char* const mesh_reading_help;

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 namespace isomatch {
 namespace tool {
@@ -60,26 +62,76 @@ void put(std::ostream& out, T value) {
 
 }  // namespace
 
+namespace {
+
+struct Descriptor_option {
+  const char* name;
+  const char* flag;
+  const char* help;
+};
+
+// The flag and help columns of the list, with the default in its text form.
+const std::vector<Descriptor_option>& descriptor_option_table() {
+  static const std::vector<Descriptor_option> table = {
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
+  {#name, flag, help},
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+  };
+  return table;
+}
+
+}  // namespace
+
+std::set<std::string> descriptor_options(const std::vector<std::string>& names) {
+  std::set<std::string> options;
+  for (const Descriptor_option& o : descriptor_option_table())
+    if (names.empty() || std::find(names.begin(), names.end(), o.name) != names.end()) options.insert(o.flag);
+  if (!names.empty() && options.size() != names.size()) throw std::logic_error("descriptor_options: unknown name");
+  return options;
+}
+
+std::set<std::string> with_descriptor_options(std::set<std::string> valued) {
+  const std::set<std::string> options = descriptor_options();
+  valued.insert(options.begin(), options.end());
+  return valued;
+}
+
+bool any_descriptor_option(const Arguments& args) {
+  for (const Descriptor_option& o : descriptor_option_table())
+    if (args.has(o.flag)) return true;
+  return false;
+}
+
 Descriptor_parameters descriptor_parameters(const Arguments& args, Descriptor_parameters p) {
-  p.reference_points = static_cast<std::size_t>(args.integer("refs", static_cast<long>(p.reference_points), 1, 100000));
-  p.histogram_bins = static_cast<int>(args.integer("bins", p.histogram_bins, 1, 10000));
-  p.maximum_number_of_samples =
-      static_cast<std::size_t>(args.integer("max-samples", static_cast<long>(p.maximum_number_of_samples), 1, 10000000));
-  p.esig_surface_points =
-      static_cast<std::size_t>(args.integer("esig-points", static_cast<long>(p.esig_surface_points), 16, 100000000));
-  p.seed = static_cast<std::uint64_t>(args.integer("seed", static_cast<long>(p.seed), 0, LONG_MAX));
-  if (args.has("sampling")) {
-    const std::string sampling = args.value("sampling");
-    if (sampling == "ours") p.sampling = Sampling_strategy::statistical;
-    else if (sampling == "fps") p.sampling = Sampling_strategy::farthest_point;
-    else if (sampling == "uniform") p.sampling = Sampling_strategy::uniform;
-    else throw Usage_error("--sampling expects ours, fps or uniform, got '" + sampling + "'");
+  for (const Descriptor_option& o : descriptor_option_table()) {
+    if (!args.has(o.flag)) continue;
+    try {
+      set_descriptor_parameter(p, o.name, args.value(o.flag));
+      validate_descriptor_parameters(p);
+    } catch (const Parameter_error& e) {
+      throw Usage_error("--" + std::string(o.flag) + ": " + e.what());
+    }
   }
   return p;
 }
 
+std::string descriptor_options_help() {
+  const Descriptor_parameters defaults;
+  std::istringstream default_values(defaults.to_string());
+  std::string out, name_value;
+  for (const Descriptor_option& o : descriptor_option_table()) {
+    default_values >> name_value;
+    out += "  --" + std::string(o.flag) + " VALUE: " + o.help + " (" + name_value + ")\n";
+  }
+  return out;
+}
+
 int run_geodesic(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, {"from", "to", "o", "esig-points", "seed"});
+  std::set<std::string> valued =
+      descriptor_options({"esig_surface_points", "esig_use_mesh_vertices", "esig_neighbors", "random_seed"});
+  valued.insert({"from", "to", "o"});
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, valued);
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("from")) throw Usage_error("--from V is required");
   Mesh_report report;
@@ -87,12 +139,8 @@ int run_geodesic(int argc, char** argv) {
   const std::uint32_t from = vertex_argument(args.value("from"), mesh.number_of_vertices(), "--from");
   std::vector<std::uint32_t> to;
   for (const std::string& t : args.values("to")) to.push_back(vertex_argument(t, mesh.number_of_vertices(), "--to"));
-  const std::size_t points = static_cast<std::size_t>(
-      args.integer("esig-points", static_cast<long>(Esig_options{}.surface_points), 16, 100000000));
-  const std::uint64_t seed = static_cast<std::uint64_t>(args.integer("seed", 20091, 0, LONG_MAX));
-  const Esig_graph graph = about_file(args.positional()[0], [&] {
-    return build_esig(mesh, parameters::esig_surface_points(points).random_seed(seed));
-  });
+  const Esig_options options = esig_options(descriptor_parameters(args));
+  const Esig_graph graph = about_file(args.positional()[0], [&] { return build_esig(mesh, options); });
   const std::vector<double> all = vertex_geodesic_distances(graph, from);
   std::vector<double> selected;
   if (to.empty()) selected = all;
@@ -117,8 +165,7 @@ int run_geodesic(int argc, char** argv) {
 }
 
 int run_describe(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components", "strict"},
-                 {"o", "refs", "bins", "sampling", "max-samples", "esig-points", "seed"});
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, with_descriptor_options({"o"}));
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("o")) throw Usage_error("-o FILE.isod is required");
   const Descriptor_parameters p = descriptor_parameters(args);
@@ -128,7 +175,7 @@ int run_describe(int argc, char** argv) {
   const Mesh mesh = read_mesh_argument(args, path, &report);
   print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
-    return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), p);
+    return describe_shape(mesh, p);
   });
   descriptor.name = mesh_name_from_path(path);
   write_descriptor(args.value("o"), descriptor);
@@ -160,8 +207,7 @@ int run_describe(int argc, char** argv) {
 }
 
 int run_export(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"all-components", "strict"},
-                 {"o", "colour", "refs", "bins", "sampling", "max-samples", "esig-points", "seed"});
+  Arguments args(argc, argv, 1, {"all-components", "strict"}, with_descriptor_options({"o", "colour"}));
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("o")) throw Usage_error("-o OUT.ply is required");
   const std::string out_path = args.value("o");
@@ -175,16 +221,14 @@ int run_export(int argc, char** argv) {
   const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
   Shape_analysis analysis;
   const Shape_descriptor descriptor =
-      about_file(args.positional()[0], [&] { return internal::describe_shape(arrays, p, &analysis); });
+      about_file(args.positional()[0], [&] { return describe_shape(mesh, p, parameters::default_values(), &analysis); });
 
   // Every stage in the mesh's property maps, then written from them.
   store_eigenfunctions(mesh, analysis.spectrum);
   const internal::Vertex_links links = internal::vertex_links(arrays);
   // The anchors' eigenfunctions only (the spectrum holds more, see stored_eigenvalues).
   const int k = std::min(p.number_of_eigenfunctions, static_cast<int>(analysis.spectrum.eigenfunctions.cols()));
-  Critical_point_options critical_options;
-  critical_options.simplification = p.simplification;
-  critical_options.epsilon_ratio = p.epsilon_ratio;
+  const Critical_point_options critical_options = critical_point_options(p);
   for (int e = 2; e <= k; ++e) {
     const Eigen::VectorXd f = analysis.spectrum.eigenfunctions.col(e - 1);
     store_critical_types(mesh, classify_critical_points(arrays, links, f.data(), critical_options), e);

@@ -149,18 +149,13 @@ int run_spectrum(int argc, char** argv) {
 }
 
 int run_critical(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components", "strict"},
-                 {"eigenfunctions", "function", "epsilon", "simplification"});
+  std::set<std::string> valued = descriptor_options({"epsilon_ratio", "critical_point_simplification"});
+  valued.insert({"eigenfunctions", "function"});
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, valued);
   args.expect_positional(1, 1, "one mesh file");
   if (args.has("function") && args.has("eigenfunctions"))
     throw Usage_error("give either --eigenfunctions or --function, not both");
-  Critical_point_options options;
-  options.epsilon_ratio = args.real("epsilon", options.epsilon_ratio, 0.0, 1e300);
-  const std::string simplification = args.value("simplification", "persistence");
-  if (simplification == "persistence") options.simplification = Critical_point_simplification::persistence;
-  else if (simplification == "paper") options.simplification = Critical_point_simplification::paper_epsilon;
-  else if (simplification == "none") options.simplification = Critical_point_simplification::none;
-  else throw Usage_error("--simplification expects persistence, paper or none, got '" + simplification + "'");
+  const Critical_point_options options = critical_point_options(descriptor_parameters(args));
 
   Mesh_report report;
   const Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);

@@ -35,20 +35,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// The descriptor options of describe and index (same names and ranges as describe's), applied
-/// over `base`: an option that is not given keeps the base value.
-const std::set<std::string> descriptor_options = {"refs", "bins", "sampling", "max-samples", "esig-points", "seed"};
-
-std::set<std::string> with_descriptor_options(std::set<std::string> valued) {
-  valued.insert(descriptor_options.begin(), descriptor_options.end());
-  return valued;
-}
-
-bool any_descriptor_option(const Arguments& args) {
-  return std::any_of(descriptor_options.begin(), descriptor_options.end(),
-                     [&](const std::string& o) { return args.has(o); });
-}
-
 Matching_method method_argument(const Arguments& args) {
   const std::string name = args.value("method", "bgm");
   try {
@@ -138,7 +124,7 @@ Shape_descriptor descriptor_argument(const Arguments& args, const std::string& p
   const Mesh mesh = read_mesh_argument(args, path, &report);
   print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
-    return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+    return describe_shape(mesh, parameters);
   });
   descriptor.name = mesh_name_from_path(path);
   return descriptor;
@@ -267,7 +253,7 @@ int run_index(int argc, char** argv) {
         const Mesh mesh = read_mesh(paths[k], &report, parameters::strict(args.flag("strict")));
         repairs[k] = std::move(report.changes);
         Shape_descriptor descriptor = about_file(paths[k], [&] {
-          return internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), parameters);
+          return describe_shape(mesh, parameters);
         });
         descriptor.name = names[k];
         database.add(descriptor);

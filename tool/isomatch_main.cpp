@@ -15,22 +15,22 @@ const Command commands[] = {
     {"spectrum", isomatch::tool::run_spectrum,
      "spectrum MESH [--k N] [--lumped] [--all-components] [--strict] [--json]: Laplace-Beltrami eigenvalues"},
     {"critical", isomatch::tool::run_critical,
-     "critical MESH [--eigenfunctions 2-5] [--function FILE] [--epsilon E] [--simplification persistence|paper|none] "
+     "critical MESH [--eigenfunctions 2-5] [--function FILE] [--epsilon E] "
+     "[--critical-point-simplification persistence|paper_epsilon|none] "
      "[--json]: critical points of eigenfunctions or of a per-vertex field"},
     {"geodesic", isomatch::tool::run_geodesic,
-     "geodesic MESH --from V [--to V ...] [-o FILE] [--esig-points N] [--seed S] [--json]: eSIG geodesic distances "
-     "from mesh vertex V"},
+     "geodesic MESH --from V [--to V ...] [-o FILE] [eSIG options: --esig-*, --random-seed] [--json]: eSIG "
+     "geodesic distances from mesh vertex V"},
     {"describe", isomatch::tool::run_describe,
-     "describe MESH -o FILE.isod [--strict] [--refs R] [--bins B] [--sampling ours|fps|uniform] [--max-samples N] "
-     "[--esig-points N] [--seed S] [--json]: extract the shape descriptor"},
+     "describe MESH -o FILE.isod [--strict] [descriptor options] [--json]: extract the shape descriptor"},
     {"export", isomatch::tool::run_export,
      "export MESH -o OUT.ply [--colour voronoi|eigenfunction|critical] [descriptor options]: PLY of every stage for "
      "MeshLab/ParaView, samples in OUT_samples.ply"},
     {"index", isomatch::tool::run_index,
-     "index MESH|FOLDER|@LIST... -o DB_DIR [--jobs N] [--shard I/N] [--refs R] [--bins B] "
-     "[--sampling ours|fps|uniform] [--max-samples N] [--esig-points N] [--seed S] [--json]: describe many meshes in "
-     "parallel into a database (resumes: up-to-date descriptors are kept; failing meshes are listed, exit code 1); "
-     "--shard I/N describes only the meshes at positions I, I+N, I+2N, ... (0-based) of the input list, I in 0..N-1"},
+     "index MESH|FOLDER|@LIST... -o DB_DIR [--jobs N] [--shard I/N] [descriptor options] [--json]: describe many "
+     "meshes in parallel into a database (resumes: up-to-date descriptors are kept; failing meshes are listed, exit "
+     "code 1); --shard I/N describes only the meshes at positions I, I+N, I+2N, ... (0-based) of the input list, I in "
+     "0..N-1"},
     {"merge", isomatch::tool::run_merge,
      "merge DB_DIR... -o DB_DIR [--json]: one database from several made with the same parameters (shards of "
      "index --shard), files copied byte for byte; refuses other parameters or different descriptors of one name"},
@@ -51,6 +51,9 @@ const Command commands[] = {
 void print_usage(std::ostream& out) {
   out << "usage: isomatch <command> [options] <files>\n\ncommands:\n";
   for (const Command& c : commands) out << "  " << c.synopsis << "\n";
+  out << "\ndescriptor options (describe, export, index, match; the manifest's names in parentheses, with the "
+         "defaults):\n"
+      << isomatch::tool::descriptor_options_help();
   out << "\nexit codes: 0 success, 1 bad input file, 2 usage error, 3 solver failure, 4 internal error\n";
 }
 

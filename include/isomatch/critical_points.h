@@ -4,6 +4,7 @@
 #ifndef ISOMATCH_CRITICAL_POINTS_H
 #define ISOMATCH_CRITICAL_POINTS_H
 
+#include <isomatch/descriptor_parameters.h>
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/mesh_topology.h>
 #include <isomatch/internal/triangle_arrays.h>
@@ -13,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace isomatch {
@@ -20,27 +22,11 @@ namespace isomatch {
 /// Type of a vertex for a field. The values are those stored by store_critical_types().
 enum class Critical_type : std::int8_t { regular = 0, minimum = 1, maximum = 2, saddle = 3 };
 
-/// How critical points are simplified with the threshold epsilon = ratio * max edge variation.
-enum class Critical_point_simplification {
-  /// Exact classification of §3.1 (epsilon is ignored).
-  none,
-  /// The literal epsilon-sensitive rule of §3.2: a neighbour is above (below) only if its value
-  /// exceeds f(v) + epsilon (is less than f(v) - epsilon); neighbours within epsilon are neutral
-  /// and break the runs of the mixed link. Not monotone in epsilon: once epsilon exceeds the
-  /// variations around a vertex its upper link is empty and it becomes a "maximum" (see
-  /// doc/critical_points.md for what this does on TOSCA eigenfunctions).
-  paper_epsilon,
-  /// Default. Cancels extremum-saddle pairs of 0-dimensional persistence below epsilon: never
-  /// adds a critical point as epsilon grows, equals `none` at epsilon = 0 and keeps the Euler
-  /// relation (see Euler_relation).
-  persistence
-};
-
 /// Options of the compiled core; the named parameters of the face-graph front end map onto them.
 struct Critical_point_options {
-  Critical_point_simplification simplification = Critical_point_simplification::persistence;
+  Critical_point_simplification critical_point_simplification = descriptor_defaults::critical_point_simplification;
   /// epsilon = epsilon_ratio * max over edges |f(i) - f(j)| (the paper's 0.2). Non-negative.
-  double epsilon_ratio = 0.2;
+  double epsilon_ratio = descriptor_defaults::epsilon_ratio;
 };
 
 /// The classification of every vertex of a mesh for one field.
@@ -56,7 +42,7 @@ struct Critical_points {
   std::size_t saddles = 0;
   /// The threshold used (0 for `Critical_point_simplification::none`), in units of the field.
   double epsilon = 0;
-  Critical_point_simplification simplification = Critical_point_simplification::persistence;
+  Critical_point_simplification critical_point_simplification = Critical_point_simplification::persistence;
 
   std::size_t number_of_vertices() const { return type.size(); }
   /// Vertices of the given type, increasing.
@@ -149,15 +135,25 @@ Critical_points classify_critical_points(const internal::Triangle_arrays& mesh, 
  *         non-triangle face or a non-manifold or inconsistently oriented mesh; Parameter_error for
  *         a negative epsilon ratio
  */
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<!std::is_same_v<NamedParameters, Critical_point_options>>>
 Critical_points classify_critical_points(const TriangleMesh& mesh, const std::vector<double>& f,
                                          const NamedParameters& np = parameters::default_values()) {
   using parameters::choose_parameter;
   using parameters::get_parameter;
   Critical_point_options options;
-  options.simplification =
-      choose_parameter(get_parameter(np, internal_np::critical_point_simplification), options.simplification);
+  options.critical_point_simplification =
+      choose_parameter(get_parameter(np, internal_np::critical_point_simplification), options.critical_point_simplification);
   options.epsilon_ratio = choose_parameter(get_parameter(np, internal_np::epsilon_ratio), options.epsilon_ratio);
+  return classify_critical_points(mesh, f, options, np);
+}
+
+/// The same with the settings in one struct (e.g. critical_point_options() of a
+/// Descriptor_parameters); `np` gives only `vertex_point_map` and `vertex_index_map`.
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Critical_points classify_critical_points(const TriangleMesh& mesh, const std::vector<double>& f,
+                                         const Critical_point_options& options,
+                                         const NamedParameters& np = parameters::default_values()) {
   const internal::Triangle_arrays arrays = internal::to_triangle_arrays(mesh, np);
   if (f.size() != arrays.number_of_vertices())
     throw Input_error("critical points: the field has " + std::to_string(f.size()) + " values but the mesh has " +

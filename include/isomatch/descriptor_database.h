@@ -38,7 +38,7 @@ namespace isomatch {
 /// # isomatch descriptor database ...
 /// format 1
 /// isod_format 1
-/// parameters eigenfunctions=5 lumped=0 ... bins=20 refs=100
+/// parameters number_of_eigenfunctions=5 lumped_mass=0 ... number_of_reference_points=100
 /// \endcode
 /// Other files in the folder are ignored. Every file is written atomically
 /// (internal::write_file_atomically), so an interrupted run leaves complete descriptors only,
@@ -142,15 +142,6 @@ struct Database_merge_summary {
 /// @throws Input_error if an input is not a database, a descriptor is damaged, a shape name has
 ///         different descriptors in two databases, or the output cannot be written
 Database_merge_summary merge_descriptor_databases(const std::vector<std::string>& inputs, const std::string& output);
-
-/// Parses a line written by Descriptor_parameters::to_string(). The text must be exactly what
-/// to_string() writes for the returned value, so a line with a missing, unknown or repeated
-/// key, or from a version of isomatch with other parameters, is refused rather than half read.
-/// @param text one line "key=value ..."
-/// @param source names the text in messages (e.g. the manifest's path)
-/// @return the parameters
-/// @throws Input_error naming `source` and the offending key or value
-Descriptor_parameters parse_descriptor_parameters(const std::string& text, const std::string& source);
 
 // ---------------------------------------------------------------------------------------------
 // Dissimilarities between shape descriptors

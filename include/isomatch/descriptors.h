@@ -5,6 +5,7 @@
 #define ISOMATCH_DESCRIPTORS_H
 
 #include <isomatch/critical_points.h>
+#include <isomatch/descriptor_parameters.h>
 #include <isomatch/esig_geodesics.h>
 #include <isomatch/matching.h>
 #include <isomatch/sampling.h>
@@ -13,33 +14,10 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace isomatch {
-
-/// Every setting that changes a descriptor. Two descriptors are comparable only when their
-/// parameters are equal (a database refuses to mix them).
-struct Descriptor_parameters {
-  int number_of_eigenfunctions = 5;        ///< anchors from eigenfunctions 2..5
-  bool lumped_mass = false;
-  Critical_point_simplification simplification = Critical_point_simplification::persistence;
-  double epsilon_ratio = 0.2;
-  std::size_t esig_surface_points = 8000;
-  bool esig_use_mesh_vertices = false;
-  int esig_neighbors = 5;
-  std::uint64_t seed = 20091;
-  std::size_t anchor_threshold_samples = 100;
-  Sampling_strategy sampling = Sampling_strategy::statistical;
-  double chi2_threshold = 1e-5;
-  std::size_t maximum_number_of_samples = 400;
-  int histogram_bins = 20;                 ///< B
-  std::size_t reference_points = 100;      ///< r
-
-  bool operator==(const Descriptor_parameters& other) const;
-  bool operator!=(const Descriptor_parameters& other) const { return !(*this == other); }
-  /// One line "key=value ..." naming every parameter, for messages and database manifests.
-  std::string to_string() const;
-};
 
 /// Laplace-Beltrami eigenvalues every descriptor stores, lambda_1..lambda_11, whatever
 /// number_of_eigenfunctions (which only chooses the eigenfunctions of the anchors): the 10
@@ -86,18 +64,57 @@ struct Shape_analysis {
   Shape_samples samples;
 };
 
-namespace internal {
-/// The sampling settings among the descriptor parameters.
+/// The settings of each stage among the descriptor parameters (members of the same names).
+Spectrum_options spectrum_options(const Descriptor_parameters& parameters);
+Critical_point_options critical_point_options(const Descriptor_parameters& parameters);
+Esig_options esig_options(const Descriptor_parameters& parameters);
 Sampling_options sampling_options(const Descriptor_parameters& parameters);
 
-/// The compiled pipeline. `analysis`, if not null, receives the intermediate results.
+namespace internal {
+/// The compiled pipeline: every describe_shape() overload ends here.
 Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_parameters& parameters,
                                 Shape_analysis* analysis = nullptr);
 }  // namespace internal
 
 /// PSSDs of the first r samples of Q (paper §4.1) from a sample set on an eSIG.
 Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const Shape_samples& samples,
-                                                std::size_t reference_points, int histogram_bins);
+                                                std::size_t number_of_reference_points, int histogram_bins);
+
+/**
+ * \brief Extracts the shape descriptor of a triangle mesh with a full parameter set: the whole
+ * pipeline of the paper (the entry point of the tool, the benchmark and the bindings).
+ *
+ * \tparam TriangleMesh a model of `FaceListGraph` with triangle faces (oriented, manifold)
+ * \tparam NamedParameters a sequence of named parameters
+ * \param mesh the mesh (one connected component: read_mesh() keeps the largest by default)
+ * \param parameters every descriptor setting (see Descriptor_parameters)
+ * \param np optional `vertex_point_map` and `vertex_index_map`, as usual; descriptor parameters
+ *   given here are ignored: they are taken from `parameters`
+ * \param analysis if not null, receives the intermediate results (spectrum, eSIG, anchors,
+ *   samples)
+ * \return the descriptor (name empty: set it)
+ * \throws Parameter_error if a parameter is out of its range (validate_descriptor_parameters()),
+ *   Invalid_mesh_error and Solver_error as the stages
+ */
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Shape_descriptor describe_shape(const TriangleMesh& mesh, const Descriptor_parameters& parameters,
+                                const NamedParameters& np = parameters::default_values(),
+                                Shape_analysis* analysis = nullptr) {
+  return internal::describe_shape(internal::to_triangle_arrays(mesh, np), parameters, analysis);
+}
+
+/// The Descriptor_parameters that a named-parameter pack sets, the others at their defaults.
+template <typename NamedParameters>
+Descriptor_parameters descriptor_parameters(const NamedParameters& np) {
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  Descriptor_parameters p;
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
+  p.name = static_cast<type>(choose_parameter(get_parameter(np, internal_np::name), p.name));
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+  return p;
+}
 
 /**
  * \brief Extracts the shape descriptor of a triangle mesh: the whole pipeline of the paper.
@@ -105,43 +122,19 @@ Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const S
  * \tparam TriangleMesh a model of `FaceListGraph` with triangle faces (oriented, manifold)
  * \tparam NamedParameters a sequence of named parameters
  * \param mesh the mesh (one connected component: read_mesh() keeps the largest by default)
- * \param np optional named parameters among (defaults are the paper's where it gives them):
- *   - `number_of_eigenfunctions` (int, default 5): anchors from eigenfunctions 2..5
- *   - `lumped_mass` (bool, default false)
- *   - `critical_point_simplification` (default persistence), `epsilon_ratio` (double, default 0.2)
- *   - `esig_surface_points` (std::size_t, default 8000), `esig_use_mesh_vertices` (bool, default
- *     false), `esig_neighbors` (int, default 5): see build_esig()
- *   - `random_seed` (std::uint64_t, default 20091): eSIG points and uniform sampling
- *   - `anchor_threshold_samples` (std::size_t, default 100): FPS points that set g_t (§3.2)
- *   - `sampling_strategy` (Sampling_strategy, default statistical)
- *   - `chi2_threshold` (double, default 1e-5), `maximum_number_of_samples` (std::size_t, default
- *     400, the paper's average |Q|): the sampling's threshold and cap (for fps/uniform: the number of samples)
- *   - `histogram_bins` (int, default 20): B
- *   - `number_of_reference_points` (std::size_t, default 100): r (fewer if Q is smaller)
- *   - `vertex_point_map`, `vertex_index_map` as usual
- * \return the descriptor (name empty: set it).
+ * \param np optional named parameters: every member of Descriptor_parameters under its own name
+ *   (e.g. `isomatch::parameters::number_of_reference_points(50).histogram_bins(10)`; the seed is
+ *   CGAL's `random_seed`), with the defaults and ranges of internal/descriptor_parameter_list.h,
+ *   and `vertex_point_map`, `vertex_index_map` as usual
+ * \param analysis if not null, receives the intermediate results
+ * \return the descriptor (name empty: set it)
+ * \throws as describe_shape(const TriangleMesh&, const Descriptor_parameters&, const NamedParameters&, Shape_analysis*)
  */
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<!std::is_same_v<NamedParameters, Descriptor_parameters>>>
 Shape_descriptor describe_shape(const TriangleMesh& mesh, const NamedParameters& np = parameters::default_values(),
                                 Shape_analysis* analysis = nullptr) {
-  using parameters::choose_parameter;
-  using parameters::get_parameter;
-  Descriptor_parameters p;
-  p.number_of_eigenfunctions = choose_parameter(get_parameter(np, internal_np::number_of_eigenfunctions), p.number_of_eigenfunctions);
-  p.lumped_mass = choose_parameter(get_parameter(np, internal_np::lumped_mass), p.lumped_mass);
-  p.simplification = choose_parameter(get_parameter(np, internal_np::critical_point_simplification), p.simplification);
-  p.epsilon_ratio = choose_parameter(get_parameter(np, internal_np::epsilon_ratio), p.epsilon_ratio);
-  p.esig_surface_points = static_cast<std::size_t>(choose_parameter(get_parameter(np, internal_np::esig_surface_points), p.esig_surface_points));
-  p.esig_use_mesh_vertices = choose_parameter(get_parameter(np, internal_np::esig_use_mesh_vertices), p.esig_use_mesh_vertices);
-  p.esig_neighbors = static_cast<int>(choose_parameter(get_parameter(np, internal_np::esig_neighbors), p.esig_neighbors));
-  p.seed = static_cast<std::uint64_t>(choose_parameter(get_parameter(np, CGAL::internal_np::random_seed), p.seed));
-  p.anchor_threshold_samples = static_cast<std::size_t>(choose_parameter(get_parameter(np, internal_np::anchor_threshold_samples), p.anchor_threshold_samples));
-  p.sampling = choose_parameter(get_parameter(np, internal_np::sampling_strategy), p.sampling);
-  p.chi2_threshold = choose_parameter(get_parameter(np, internal_np::chi2_threshold), p.chi2_threshold);
-  p.maximum_number_of_samples = static_cast<std::size_t>(choose_parameter(get_parameter(np, internal_np::maximum_number_of_samples), p.maximum_number_of_samples));
-  p.histogram_bins = static_cast<int>(choose_parameter(get_parameter(np, internal_np::histogram_bins), p.histogram_bins));
-  p.reference_points = static_cast<std::size_t>(choose_parameter(get_parameter(np, internal_np::number_of_reference_points), p.reference_points));
-  return internal::describe_shape(internal::to_triangle_arrays(mesh, np), p, analysis);
+  return describe_shape(mesh, descriptor_parameters(np), np, analysis);
 }
 
 /// Writes a descriptor as a `.isod` file (binary, little-endian, versioned, CRC-32 checked;

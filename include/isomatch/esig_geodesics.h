@@ -12,6 +12,7 @@
 #ifndef ISOMATCH_ESIG_GEODESICS_H
 #define ISOMATCH_ESIG_GEODESICS_H
 
+#include <isomatch/descriptor_parameters.h>
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/parameters.h>
 
@@ -21,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace isomatch {
@@ -84,10 +86,10 @@ struct Esig_graph {
 /// Construction parameters of the compiled core; the named parameters of `build_esig` map onto
 /// these fields (see there for their meaning and the reasons of the defaults).
 struct Esig_options {
-  std::size_t surface_points = 8000;
-  bool use_mesh_vertices = false;
-  int neighbors = 5;
-  std::uint64_t seed = 20091;
+  std::size_t esig_surface_points = descriptor_defaults::esig_surface_points;
+  bool esig_use_mesh_vertices = descriptor_defaults::esig_use_mesh_vertices;
+  int esig_neighbors = descriptor_defaults::esig_neighbors;
+  std::uint64_t random_seed = descriptor_defaults::random_seed;
   int number_of_threads = 0;
 };
 
@@ -151,21 +153,30 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options);
  *         k + 1 nodes; Invalid_mesh_error if the mesh has no face, no area, an isolated vertex or
  *         a non-triangle face.
  */
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<!std::is_same_v<NamedParameters, Esig_options>>>
 Esig_graph build_esig(const TriangleMesh& mesh, const NamedParameters& np = parameters::default_values()) {
   using parameters::choose_parameter;
   using parameters::get_parameter;
   Esig_options options;
-  options.surface_points = static_cast<std::size_t>(
-      choose_parameter(get_parameter(np, internal_np::esig_surface_points), options.surface_points));
-  options.use_mesh_vertices =
-      choose_parameter(get_parameter(np, internal_np::esig_use_mesh_vertices), options.use_mesh_vertices);
-  options.neighbors =
-      static_cast<int>(choose_parameter(get_parameter(np, internal_np::esig_neighbors), options.neighbors));
-  options.seed =
-      static_cast<std::uint64_t>(choose_parameter(get_parameter(np, CGAL::internal_np::random_seed), options.seed));
+  options.esig_surface_points = static_cast<std::size_t>(
+      choose_parameter(get_parameter(np, internal_np::esig_surface_points), options.esig_surface_points));
+  options.esig_use_mesh_vertices =
+      choose_parameter(get_parameter(np, internal_np::esig_use_mesh_vertices), options.esig_use_mesh_vertices);
+  options.esig_neighbors =
+      static_cast<int>(choose_parameter(get_parameter(np, internal_np::esig_neighbors), options.esig_neighbors));
+  options.random_seed =
+      static_cast<std::uint64_t>(choose_parameter(get_parameter(np, internal_np::random_seed), options.random_seed));
   options.number_of_threads = static_cast<int>(
       choose_parameter(get_parameter(np, internal_np::number_of_threads), options.number_of_threads));
+  return internal::build_esig(internal::to_triangle_arrays(mesh, np), options);
+}
+
+/// The same with every setting in one struct (e.g. esig_options() of a Descriptor_parameters);
+/// `np` gives only `vertex_point_map` and `vertex_index_map`.
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Esig_graph build_esig(const TriangleMesh& mesh, const Esig_options& options,
+                      const NamedParameters& np = parameters::default_values()) {
   return internal::build_esig(internal::to_triangle_arrays(mesh, np), options);
 }
 

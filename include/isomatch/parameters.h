@@ -17,6 +17,10 @@ namespace internal_np {
 #define ISOMATCH_add_named_parameter(X, Y, Z) enum X { Y };
 #include <isomatch/internal/parameters_interface.h>
 #undef ISOMATCH_add_named_parameter
+// The seed is CGAL's parameter (see internal/parameters_interface.h); its tag under our name too, so
+// that every descriptor parameter is read as internal_np::<name>.
+using CGAL::internal_np::random_seed;
+using CGAL::internal_np::random_seed_t;
 }  // namespace internal_np
 
 /// A CGAL named-parameter pack whose chain methods return isomatch's type, so that

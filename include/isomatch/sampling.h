@@ -18,27 +18,18 @@
 
 namespace isomatch {
 
-/// How the sample set Q is chosen.
-enum class Sampling_strategy {
-  /// §3.3 ("ours"): the anchors, then the farthest candidate passing the chi^2 test, candidates
-  /// being the Voronoi vertices and the farthest node when it is not one.
-  statistical,
-  /// Plain farthest point sampling ("fps"), without anchors, from the node farthest from node 0.
-  farthest_point,
-  uniform          ///< area-uniform random points ("uniform"): the paper's UNIF
-};
-
+/// The sampling's settings: the Descriptor_parameters of the same names (see there).
 struct Sampling_options {
-  Sampling_strategy strategy = Sampling_strategy::statistical;
+  Sampling_strategy sampling_strategy = descriptor_defaults::sampling_strategy;
   /// Eigenfunctions 2..number_of_eigenfunctions give the anchors (their maxima and minima).
-  int number_of_eigenfunctions = 5;
+  int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;
   /// g_t = the smallest geodesic distance among this many plain FPS points (§3.2).
-  std::size_t anchor_threshold_samples = 100;
-  int histogram_bins = 20;            ///< B of eq. (4)
-  double chi2_threshold = 1e-5;       ///< d^t_chi2 of step 8
-  /// Hard cap on |Q| for `statistical`; the number of samples for `farthest_point` and `uniform`.
-  std::size_t maximum_number_of_samples = 400;
-  std::uint64_t seed = 20091;         ///< seed of the uniform strategy
+  std::size_t anchor_threshold_samples = descriptor_defaults::anchor_threshold_samples;
+  int histogram_bins = descriptor_defaults::histogram_bins;      ///< B of eq. (4)
+  double chi2_threshold = descriptor_defaults::chi2_threshold;   ///< d^t_chi2 of step 8
+  /// Hard cap on |Q| for `ours`; the number of samples for `fps` and `uniform`.
+  std::size_t maximum_number_of_samples = descriptor_defaults::maximum_number_of_samples;
+  std::uint64_t random_seed = descriptor_defaults::random_seed;  ///< seed of the uniform strategy
 };
 
 /// The anchors of §3.2 after geodesic simplification.
@@ -87,7 +78,7 @@ Anchor_points select_anchors(const Triangle_arrays& mesh, const Vertex_links& li
                              const Esig_graph& graph, const Sampling_options& options,
                              const Critical_point_options& critical_options);
 
-/// Q by the chosen strategy: from the anchors for `statistical`; `farthest_point` and `uniform`
+/// Q by the chosen strategy: from the anchors for `ours`; `fps` and `uniform`
 /// ignore them (Shape_samples::anchors is then 0).
 Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph, const Anchor_points& anchors,
                            const Sampling_options& options);

@@ -5,12 +5,14 @@
 #ifndef ISOMATCH_SPECTRUM_H
 #define ISOMATCH_SPECTRUM_H
 
+#include <isomatch/descriptor_parameters.h>
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/mesh.h>
 #include <isomatch/parameters.h>
 
 #include <Eigen/Core>
 
+#include <type_traits>
 #include <vector>
 
 namespace isomatch {
@@ -28,8 +30,8 @@ struct Spectrum {
 };
 
 struct Spectrum_options {
-  int number_of_eigenfunctions = 5;  ///< k, including the constant one
-  bool lumped_mass = false;
+  int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;  ///< k, including the constant one
+  bool lumped_mass = descriptor_defaults::lumped_mass;
   double tolerance = 1e-10;          ///< relative residual tolerance of the Lanczos iteration
   int max_iterations = 1000;         ///< restart cap; Solver_error beyond it
 };
@@ -67,7 +69,8 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
  * \throws Parameter_error when k is out of range, Solver_error if the iteration does not
  *         converge, Invalid_mesh_error for non-triangle faces.
  */
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<!std::is_same_v<NamedParameters, Spectrum_options>>>
 Spectrum laplace_beltrami_spectrum(const TriangleMesh& mesh,
                                    const NamedParameters& np = parameters::default_values()) {
   using parameters::choose_parameter;
@@ -79,6 +82,14 @@ Spectrum laplace_beltrami_spectrum(const TriangleMesh& mesh,
   options.tolerance = choose_parameter(get_parameter(np, internal_np::eigensolver_tolerance), options.tolerance);
   options.max_iterations =
       choose_parameter(get_parameter(np, internal_np::eigensolver_max_iterations), options.max_iterations);
+  return internal::laplace_beltrami_spectrum(internal::to_triangle_arrays(mesh, np), options);
+}
+
+/// The same with every setting in one struct (e.g. spectrum_options() of a Descriptor_parameters);
+/// `np` gives only `vertex_point_map` and `vertex_index_map`.
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Spectrum laplace_beltrami_spectrum(const TriangleMesh& mesh, const Spectrum_options& options,
+                                   const NamedParameters& np = parameters::default_values()) {
   return internal::laplace_beltrami_spectrum(internal::to_triangle_arrays(mesh, np), options);
 }
 

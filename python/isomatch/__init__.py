@@ -9,9 +9,10 @@ Python exceptions with the same messages, the GIL released during every long com
     b = isomatch.describe(isomatch.read_mesh("cat1.off"))
     isomatch.dissimilarity(a, b, method="bgm")
 
-Descriptor parameters are keywords named and defaulted as in the library's text form of the
-parameters (Descriptor_parameters::to_string(), the database manifest's line: refs, bins, sampling,
-...; isomatch.descriptor_parameters() lists them). isomatch.distributed indexes a collection on a
+Descriptor parameters are keywords named and defaulted as the library's descriptor parameters
+(number_of_reference_points, histogram_bins, sampling_strategy, ...: the members of
+Descriptor_parameters, the C++ named parameters, the database manifest's keys;
+isomatch.descriptor_parameters() lists them). isomatch.distributed indexes a collection on a
 Dask cluster.
 """
 

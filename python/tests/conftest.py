@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 #: Small descriptor settings (the tool tests' own), so that every mesh is described in a fraction of a second.
-SMALL = {"refs": 12, "bins": 10, "esig_points": 600, "max_samples": 40}
-SMALL_OPTIONS = ["--refs", "12", "--bins", "10", "--esig-points", "600", "--max-samples", "40"]
+SMALL = {"number_of_reference_points": 12, "histogram_bins": 10, "esig_surface_points": 600,
+         "maximum_number_of_samples": 40}
+SMALL_OPTIONS = ["--refs", "12", "--bins", "10", "--esig-surface-points", "600",
+                 "--maximum-number-of-samples", "40"]
 
 
 def torus(major_radius, minor_radius, major_segments, minor_segments, bump=0.0):

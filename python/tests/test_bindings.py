@@ -148,7 +148,7 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
         descriptors[name] = d
     a, b = descriptors["torus_thin"], descriptors["torus_bumpy"]
     assert a.name == "torus_thin" and a.pssd.shape == (12, 14) and a.reference_geodesics.shape == (12, 12)
-    assert a.parameters["refs"] == 12 and a.parameters["sampling"] == "ours"
+    assert a.parameters["number_of_reference_points"] == 12 and a.parameters["sampling_strategy"] == "ours"
     for method in ("bgm", "fv", "shapedna", "combined"):
         expected = json.loads(tool("match", tmp_path / "torus_thin_tool.isod", tmp_path / "torus_bumpy_tool.isod",
                                    "--method", method, "--json").stdout)["dissimilarity"]
@@ -165,16 +165,17 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
 def test_parameters_keywords_and_errors(meshes):
     mesh = isomatch.read_mesh(meshes["torus_small"])
     defaults = isomatch.descriptor_parameters()
-    assert defaults["refs"] == 100 and defaults["bins"] == 20 and defaults["sampling"] == "ours"
+    assert defaults["number_of_reference_points"] == 100 and defaults["histogram_bins"] == 20
+    assert defaults["sampling_strategy"] == "ours"
     a = isomatch.describe(mesh, **SMALL)
     assert a.parameters == dict(defaults, **SMALL)
-    with pytest.raises(isomatch.InputError, match="sampling"):
-        isomatch.describe(mesh, sampling="best")
-    with pytest.raises(isomatch.InputError, match="refs"):
-        isomatch.describe(mesh, refs=-1)
+    with pytest.raises(isomatch.InputError, match="sampling_strategy"):
+        isomatch.describe(mesh, sampling_strategy="best")
+    with pytest.raises(isomatch.InputError, match="number_of_reference_points"):
+        isomatch.describe(mesh, number_of_reference_points=-1)
     with pytest.raises(TypeError, match="unexpected keyword argument 'colour'"):
         isomatch.describe(mesh, colour="red")
-    b = isomatch.describe(mesh, **dict(SMALL, refs=13))
+    b = isomatch.describe(mesh, **dict(SMALL, number_of_reference_points=13))
     with pytest.raises(isomatch.InputError, match="different parameters"):
         isomatch.dissimilarity(a, b)
     with pytest.raises(isomatch.ParameterError):
@@ -199,8 +200,8 @@ def test_database_equals_the_tool(meshes, tool, tmp_path):
     expected = json.loads(tool("query", tmp_path / "tool_db", meshes["torus_bumpy"], "--top", 3, "--json").stdout)
     assert query == [(r["name"], r["dissimilarity"]) for r in expected["results"]]
     # Opening with other parameters is refused, with the library's message.
-    with pytest.raises(isomatch.ParameterError, match="refs=13"):
-        isomatch.Database(tmp_path / "python_db", **dict(SMALL, refs=13))
+    with pytest.raises(isomatch.ParameterError, match="number_of_reference_points=13"):
+        isomatch.Database(tmp_path / "python_db", **dict(SMALL, number_of_reference_points=13))
     assert isomatch.Database(tmp_path / "python_db").parameters == db.parameters
 
 
@@ -224,7 +225,7 @@ def test_gil_is_released_during_describe(meshes):
 
     def work():
         window["start"] = time.monotonic()
-        isomatch.describe(mesh, esig_points=4000)
+        isomatch.describe(mesh, esig_surface_points=4000)
         window["end"] = time.monotonic()
 
     thread = threading.Thread(target=work)
@@ -244,9 +245,9 @@ def test_docstrings_and_stubs():
     for name in ("read_mesh", "spectrum", "critical_points", "build_esig", "describe", "load_descriptor",
                  "dissimilarity", "correspondence", "evaluate", "Database", "Mesh", "Descriptor"):
         assert getattr(isomatch, name).__doc__, name
-    assert "refs = 100" in isomatch.describe.__doc__
+    assert "number_of_reference_points = 100" in isomatch.describe.__doc__
     signature = inspect.signature(isomatch.describe)
-    assert signature.parameters["bins"].default == 20
+    assert signature.parameters["histogram_bins"].default == 20
     # The stub declares every descriptor keyword with the library's default.
     stub = ast.parse(open(os.path.join(os.path.dirname(isomatch.__file__), "__init__.pyi")).read())
     describe = next(n for n in stub.body if isinstance(n, ast.FunctionDef) and n.name == "describe")

@@ -68,7 +68,7 @@ def test_index_equals_the_tool_reports_the_corrupt_mesh_and_resumes(collection, 
     again = isomatch.distributed.index(collection, tmp_path / "db", client=client, progress=None, **SMALL)
     assert again.indexed == 0 and again.kept == 14 and len(again.failed) == 1
     with pytest.raises(isomatch.ParameterError):
-        isomatch.distributed.index(collection, tmp_path / "db", client=client, **dict(SMALL, refs=13))
+        isomatch.distributed.index(collection, tmp_path / "db", client=client, **dict(SMALL, number_of_reference_points=13))
 
 
 def test_killing_a_worker_loses_nothing(collection, tool_database, client, tmp_path):
