@@ -1,7 +1,7 @@
 // isomatch.Descriptor, describe, load_descriptor, dissimilarity, correspondence, Database and
-// evaluate. The descriptor keywords are the keys of Descriptor_parameters::to_string() (the
-// database manifest's): the bindings set them through the library's own text form
-// (parse_descriptor_parameters), so they follow the library's parameters without a list here.
+// evaluate. The descriptor keywords are the entries of internal/descriptor_parameter_list.h, under
+// their names and with their types and defaults, as the library, the tool and the manifest take
+// them: the bindings hold no list of their own.
 #include "bindings.h"
 
 #include <isomatch/descriptor_database.h>
@@ -13,7 +13,7 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
+#include <type_traits>
 
 namespace isomatch {
 namespace python {
@@ -23,63 +23,97 @@ using Descriptor_pointer = std::shared_ptr<Shape_descriptor>;
 
 // ----- descriptor parameters as keywords -----
 
-/// The (key, value) fields of Descriptor_parameters::to_string(), in its order.
-std::vector<std::pair<std::string, std::string>> parameter_fields(const Descriptor_parameters& parameters) {
-  std::vector<std::pair<std::string, std::string>> fields;
-  std::istringstream tokens(parameters.to_string());
-  std::string token;
-  while (tokens >> token) {
-    const std::size_t equals = token.find('=');
-    fields.emplace_back(token.substr(0, equals), token.substr(equals + 1));
-  }
-  return fields;
+/// The Python type of a parameter's values: bool, int, float, or str for an enumeration (its
+/// enumerator names).
+template <typename T>
+constexpr const char* python_type() {
+  if constexpr (std::is_same_v<T, bool>) return "bool";
+  else if constexpr (std::is_integral_v<T>) return "int";
+  else if constexpr (std::is_floating_point_v<T>) return "float";
+  else return "str";
 }
 
-/// A value of to_string() as a Python number when it is one (flags are 0/1), else a string.
-py::object value_to_python(const std::string& text) {
-  std::size_t end = 0;
-  if (!text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
-    return py::int_(py::str(text));
-  try {
-    const double value = std::stod(text, &end);
-    if (end == text.size()) return py::float_(value);
-  } catch (const std::exception&) {
+template <typename T>
+py::object python_value(T value) {
+  if constexpr (std::is_same_v<T, bool>) return py::bool_(value);
+  else if constexpr (std::is_integral_v<T>) return py::int_(value);
+  else if constexpr (std::is_floating_point_v<T>) return py::float_(value);
+  else return py::str(enumerator_name(value));
+}
+
+/// A keyword's value in the text form of Descriptor_parameters::to_string(), which the library's
+/// parser then checks. A bool is not taken for a number (True reference points is a mistake),
+/// a number is taken for a float, any integer (numpy's too) for an int.
+/// @throws py::type_error naming the keyword for a value of another type
+template <typename T>
+std::string keyword_text(const py::handle& value, const char* name, const std::string& function) {
+  const bool is_bool = py::isinstance<py::bool_>(value);
+  const bool is_integer = !is_bool && PyIndex_Check(value.ptr());
+  if constexpr (std::is_same_v<T, bool>) {
+    if (is_bool) return value.cast<bool>() ? "1" : "0";
+  } else if constexpr (std::is_integral_v<T>) {
+    if (is_integer) return py::str(py::int_(py::reinterpret_borrow<py::object>(value))).cast<std::string>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (is_integer) return py::str(py::int_(py::reinterpret_borrow<py::object>(value))).cast<std::string>();
+    if (py::isinstance<py::float_>(value)) return py::repr(value).cast<std::string>();
+  } else {
+    if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   }
-  return py::str(text);
+  throw py::type_error(function + "(): " + name + " must be " + python_type<T>() + ", got " +
+                       py::str(py::type::of(value).attr("__name__")).cast<std::string>());
+}
+
+/// One descriptor keyword: an entry of the parameter list.
+struct Keyword {
+  const char* name;
+  const char* type;  ///< python_type()
+  const char* help;
+  void (*set)(Descriptor_parameters&, const py::handle& value, const std::string& function);
+  py::object (*get)(const Descriptor_parameters&);
+};
+
+/// The keywords, in the list's order (that of to_string() and the manifest).
+const std::vector<Keyword>& keywords() {
+  static const std::vector<Keyword> list = {
+#define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin)   \
+  {#name, python_type<type>(), help,                                                                      \
+   [](Descriptor_parameters& p, const py::handle& value, const std::string& function) {                  \
+     set_descriptor_parameter(p, #name, keyword_text<type>(value, #name, function));                      \
+   },                                                                                                     \
+   [](const Descriptor_parameters& p) { return python_value(p.name); }},
+#include <isomatch/internal/descriptor_parameter_list.h>
+#undef ISOMATCH_descriptor_parameter
+  };
+  return list;
 }
 
 py::dict parameters_dict(const Descriptor_parameters& parameters) {
   py::dict d;
-  for (const auto& [key, value] : parameter_fields(parameters)) d[py::str(key)] = value_to_python(value);
+  for (const Keyword& k : keywords()) d[k.name] = k.get(parameters);
   return d;
 }
 
-/// A keyword's value in the text form to_string() writes: booleans 0/1, reals with a shortest
-/// round trip, the rest as str() gives it (numbers, the names of choices).
-std::string parameter_text(const py::handle& value) {
-  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "1" : "0";
-  if (py::isinstance<py::float_>(value)) return py::repr(value).cast<std::string>();
-  return py::str(value).cast<std::string>();
-}
-
 /// The Descriptor_parameters set by the keywords of `function`, the others at their defaults.
-/// A value that is not one of its parameter gets the library's message (InputError).
+/// A value out of its parameter's range gets the library's message (ParameterError).
 Descriptor_parameters parameters_from_keywords(const py::kwargs& kwargs, const std::string& function) {
-  auto fields = parameter_fields(Descriptor_parameters());
+  Descriptor_parameters parameters;
   for (const auto& item : kwargs) {
     const std::string key = py::str(item.first);
-    const auto field = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return f.first == key; });
-    if (field == fields.end()) throw py::type_error(function + "() got an unexpected keyword argument '" + key + "'");
-    field->second = parameter_text(item.second);
+    const auto k = std::find_if(keywords().begin(), keywords().end(), [&](const Keyword& k) { return key == k.name; });
+    if (k == keywords().end())
+      throw py::type_error(function + "() got an unexpected keyword argument '" + key + "'");
+    k->set(parameters, item.second, function);
   }
-  std::string text;
-  for (const auto& [key, value] : fields) text += (text.empty() ? "" : " ") + key + "=" + value;
-  return parse_descriptor_parameters(text, function + "()");
+  validate_descriptor_parameters(parameters);
+  return parameters;
 }
 
 std::string keywords_doc() {
-  std::string doc = "Descriptor parameters (keywords, with their defaults; see isomatch.descriptor_parameters()):\n";
-  for (const auto& [key, value] : parameter_fields(Descriptor_parameters())) doc += "  " + key + " = " + value + "\n";
+  std::string doc = "Descriptor parameters (keywords: name: type = default, see isomatch.descriptor_parameters()):\n";
+  const Descriptor_parameters defaults;
+  for (const Keyword& k : keywords())
+    doc += "  " + std::string(k.name) + ": " + k.type + " = " + py::repr(k.get(defaults)).cast<std::string>() + "\n      " +
+           k.help + "\n";
   return doc;
 }
 
@@ -122,8 +156,8 @@ py::array matrix_array(Eigen::MatrixXd matrix) {
 
 void bind_descriptors(py::module_& m) {
   m.def("descriptor_parameters", [] { return parameters_dict(Descriptor_parameters()); },
-        "The descriptor parameters with their defaults, in the library's order (the keys of the\n"
-        "database manifest's parameters line): the keywords of describe() and Database().");
+        "The descriptor parameters with their defaults, in the library's order (that of the database\n"
+        "manifest's parameters line): the keywords of describe(), Database() and distributed.index().");
 
   py::class_<Shape_descriptor, Descriptor_pointer>(m, "Descriptor",
       "The descriptor of one shape (isomatch::Shape_descriptor): the PSSDs of its reference points, their\n"

@@ -49,10 +49,10 @@ def describe(mesh, **parameters):
     return _isomatch.describe(mesh, **parameters)
 
 
-# help(isomatch.describe) and editors show every descriptor keyword with its default, from the
-# library's parameter list.
+# help(isomatch.describe) and editors show every descriptor keyword with its type and default, from
+# the library's parameter list.
 describe.__doc__ = _isomatch.describe.__doc__
 describe.__signature__ = _inspect.Signature(
     [_inspect.Parameter("mesh", _inspect.Parameter.POSITIONAL_OR_KEYWORD)]
-    + [_inspect.Parameter(name, _inspect.Parameter.KEYWORD_ONLY, default=default)
+    + [_inspect.Parameter(name, _inspect.Parameter.KEYWORD_ONLY, default=default, annotation=type(default))
        for name, default in descriptor_parameters().items()])

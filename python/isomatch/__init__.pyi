@@ -92,10 +92,11 @@ class Descriptor:
 
 def descriptor_parameters() -> dict[str, Any]: ...
 
-# The keywords are the keys of the library's parameters text (test_bindings.py checks them).
-def describe(mesh: Mesh, *, number_of_eigenfunctions: int = 5, lumped_mass: int = 0,
+# The keywords are the entries of include/isomatch/internal/descriptor_parameter_list.h, with their
+# types and defaults (test_bindings.py checks them against isomatch.descriptor_parameters()).
+def describe(mesh: Mesh, *, number_of_eigenfunctions: int = 5, lumped_mass: bool = False,
              critical_point_simplification: str = "persistence", epsilon_ratio: float = 0.2,
-             esig_surface_points: int = 8000, esig_use_mesh_vertices: int = 0, esig_neighbors: int = 5,
+             esig_surface_points: int = 8000, esig_use_mesh_vertices: bool = False, esig_neighbors: int = 5,
              random_seed: int = 20091, anchor_threshold_samples: int = 100, sampling_strategy: str = "ours",
              chi2_threshold: float = 1e-05, maximum_number_of_samples: int = 400, histogram_bins: int = 20,
              number_of_reference_points: int = 100) -> Descriptor: ...

@@ -166,20 +166,56 @@ def test_parameters_keywords_and_errors(meshes):
     mesh = isomatch.read_mesh(meshes["torus_small"])
     defaults = isomatch.descriptor_parameters()
     assert defaults["number_of_reference_points"] == 100 and defaults["histogram_bins"] == 20
-    assert defaults["sampling_strategy"] == "ours"
+    assert defaults["sampling_strategy"] == "ours" and defaults["lumped_mass"] is False
+    assert defaults["random_seed"] == 20091 and defaults["esig_surface_points"] == 8000
     a = isomatch.describe(mesh, **SMALL)
     assert a.parameters == dict(defaults, **SMALL)
-    with pytest.raises(isomatch.InputError, match="sampling_strategy"):
+    # Values out of their range or not among the choices: the library's ParameterError.
+    with pytest.raises(isomatch.ParameterError, match="sampling_strategy.*ours, fps or uniform"):
         isomatch.describe(mesh, sampling_strategy="best")
-    with pytest.raises(isomatch.InputError, match="number_of_reference_points"):
+    with pytest.raises(isomatch.ParameterError, match="number_of_reference_points"):
         isomatch.describe(mesh, number_of_reference_points=-1)
+    with pytest.raises(isomatch.ParameterError, match="histogram_bins must be in"):
+        isomatch.describe(mesh, histogram_bins=0)
+    with pytest.raises(isomatch.ParameterError, match="epsilon_ratio"):
+        isomatch.describe(mesh, epsilon_ratio=float("nan"))
+    # Values of another type: TypeError naming the keyword (True is not a number of points).
+    with pytest.raises(TypeError, match="number_of_reference_points must be int, got bool"):
+        isomatch.describe(mesh, number_of_reference_points=True)
+    with pytest.raises(TypeError, match="lumped_mass must be bool, got int"):
+        isomatch.describe(mesh, lumped_mass=1)
+    with pytest.raises(TypeError, match="sampling_strategy must be str"):
+        isomatch.describe(mesh, sampling_strategy=0)
+    # One name per concept: the manifest's former keys are not aliases.
+    for old in ("refs", "bins", "sampling", "seed", "esig_points", "max_samples", "eigenfunctions", "lumped"):
+        with pytest.raises(TypeError, match=f"unexpected keyword argument '{old}'"):
+            isomatch.describe(mesh, **{old: 1})
     with pytest.raises(TypeError, match="unexpected keyword argument 'colour'"):
         isomatch.describe(mesh, colour="red")
+    # numpy integers and Python ints for a float are numbers too.
+    c = isomatch.describe(mesh, **dict(SMALL, number_of_reference_points=np.int64(12), epsilon_ratio=0))
+    assert c.parameters["number_of_reference_points"] == 12 and c.parameters["epsilon_ratio"] == 0.0
     b = isomatch.describe(mesh, **dict(SMALL, number_of_reference_points=13))
     with pytest.raises(isomatch.InputError, match="different parameters"):
         isomatch.dissimilarity(a, b)
     with pytest.raises(isomatch.ParameterError):
         isomatch.dissimilarity(a, a, method="best")
+
+
+def test_keywords_are_the_manifest_keys(meshes, tool, tmp_path):
+    """The Python keywords, in order, are the keys of the parameters line `isomatch index` writes."""
+    tool("index", meshes["torus_small"], "-o", tmp_path / "db", *SMALL_OPTIONS)
+    line = next(l for l in (tmp_path / "db" / "isomatch_database.txt").read_text().splitlines()
+                if l.startswith("parameters "))
+    manifest = dict(field.split("=") for field in line.split()[1:])
+    assert list(manifest) == list(isomatch.descriptor_parameters())
+    parameters = isomatch.Database(tmp_path / "db").parameters
+    assert parameters == dict(isomatch.descriptor_parameters(), **SMALL)
+    for name, value in parameters.items():  # the manifest's text form: booleans 0/1, reals to 17 digits
+        if isinstance(value, float):
+            assert float(manifest[name]) == value, name
+        else:
+            assert manifest[name] == (str(int(value)) if isinstance(value, bool) else str(value)), name
 
 
 def test_database_equals_the_tool(meshes, tool, tmp_path):
@@ -245,11 +281,15 @@ def test_docstrings_and_stubs():
     for name in ("read_mesh", "spectrum", "critical_points", "build_esig", "describe", "load_descriptor",
                  "dissimilarity", "correspondence", "evaluate", "Database", "Mesh", "Descriptor"):
         assert getattr(isomatch, name).__doc__, name
-    assert "number_of_reference_points = 100" in isomatch.describe.__doc__
+    assert "number_of_reference_points: int = 100" in isomatch.describe.__doc__
     signature = inspect.signature(isomatch.describe)
     assert signature.parameters["histogram_bins"].default == 20
+    assert signature.parameters["lumped_mass"].annotation is bool
     # The stub declares every descriptor keyword with the library's default.
     stub = ast.parse(open(os.path.join(os.path.dirname(isomatch.__file__), "__init__.pyi")).read())
     describe = next(n for n in stub.body if isinstance(n, ast.FunctionDef) and n.name == "describe")
     declared = {a.arg: ast.literal_eval(d) for a, d in zip(describe.args.kwonlyargs, describe.args.kw_defaults)}
     assert declared == isomatch.descriptor_parameters()
+    assert list(declared) == list(isomatch.descriptor_parameters())
+    annotations = {a.arg: a.annotation.id for a in describe.args.kwonlyargs}
+    assert annotations == {k: type(v).__name__ for k, v in isomatch.descriptor_parameters().items()}
