@@ -66,6 +66,8 @@ std::string keyword_text(const py::handle& value, const char* name, const std::s
 /// One descriptor keyword: an entry of the parameter list.
 struct Keyword {
   const char* name;
+  const char* flag;  ///< the tool's option; where it is shorter than the name (refs, bins,
+                     ///< sampling, epsilon) Python takes it too, as the command line does
   const char* type;  ///< python_type()
   const char* help;
   void (*set)(Descriptor_parameters&, const py::handle& value, const std::string& function);
@@ -76,7 +78,7 @@ struct Keyword {
 const std::vector<Keyword>& keywords() {
   static const std::vector<Keyword> list = {
 #define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin)   \
-  {#name, python_type<type>(), help,                                                                      \
+  {#name, flag, python_type<type>(), help,                                                                \
    [](Descriptor_parameters& p, const py::handle& value, const std::string& function) {                  \
      set_descriptor_parameter(p, #name, keyword_text<type>(value, #name, function));                      \
    },                                                                                                     \
@@ -85,6 +87,14 @@ const std::vector<Keyword>& keywords() {
 #undef ISOMATCH_descriptor_parameter
   };
   return list;
+}
+
+/// The command line's shorter name of a keyword (its flag, dashes as underscores), or "" where the
+/// flag is the name.
+std::string short_keyword(const Keyword& k) {
+  std::string flag = k.flag;
+  std::replace(flag.begin(), flag.end(), '-', '_');
+  return flag == k.name ? std::string() : flag;
 }
 
 py::dict parameters_dict(const Descriptor_parameters& parameters) {
@@ -97,11 +107,16 @@ py::dict parameters_dict(const Descriptor_parameters& parameters) {
 /// A value out of its parameter's range gets the library's message (ParameterError).
 Descriptor_parameters parameters_from_keywords(const py::kwargs& kwargs, const std::string& function) {
   Descriptor_parameters parameters;
+  std::vector<const Keyword*> given;
   for (const auto& item : kwargs) {
     const std::string key = py::str(item.first);
-    const auto k = std::find_if(keywords().begin(), keywords().end(), [&](const Keyword& k) { return key == k.name; });
+    const auto k = std::find_if(keywords().begin(), keywords().end(),
+                                [&](const Keyword& k) { return key == k.name || key == short_keyword(k); });
     if (k == keywords().end())
       throw py::type_error(function + "() got an unexpected keyword argument '" + key + "'");
+    if (std::find(given.begin(), given.end(), &*k) != given.end())
+      throw py::type_error(function + "() got both " + k->name + " and " + short_keyword(*k) + " (one parameter)");
+    given.push_back(&*k);
     k->set(parameters, item.second, function);
   }
   validate_descriptor_parameters(parameters);
@@ -111,9 +126,11 @@ Descriptor_parameters parameters_from_keywords(const py::kwargs& kwargs, const s
 std::string keywords_doc() {
   std::string doc = "Descriptor parameters (keywords: name: type = default, see isomatch.descriptor_parameters()):\n";
   const Descriptor_parameters defaults;
-  for (const Keyword& k : keywords())
-    doc += "  " + std::string(k.name) + ": " + k.type + " = " + py::repr(k.get(defaults)).cast<std::string>() + "\n      " +
-           k.help + "\n";
+  for (const Keyword& k : keywords()) {
+    const std::string short_name = short_keyword(k);
+    doc += "  " + std::string(k.name) + ": " + k.type + " = " + py::repr(k.get(defaults)).cast<std::string>() +
+           (short_name.empty() ? "" : " (or " + short_name + "=, as on the command line)") + "\n      " + k.help + "\n";
+  }
   return doc;
 }
 

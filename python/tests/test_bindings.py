@@ -186,8 +186,18 @@ def test_parameters_keywords_and_errors(meshes):
         isomatch.describe(mesh, lumped_mass=1)
     with pytest.raises(TypeError, match="sampling_strategy must be str"):
         isomatch.describe(mesh, sampling_strategy=0)
-    # One name per concept: the manifest's former keys are not aliases.
-    for old in ("refs", "bins", "sampling", "seed", "esig_points", "max_samples", "eigenfunctions", "lumped"):
+    # The command line's shorter names (--refs, --bins, --sampling, --epsilon) are taken as well,
+    # as in describe(mesh, refs=100, bins=20, sampling="ours"); giving both names is an error.
+    short = isomatch.describe(mesh, **dict({k: v for k, v in SMALL.items()
+                                            if k not in ("number_of_reference_points", "histogram_bins")},
+                                           refs=SMALL["number_of_reference_points"], bins=SMALL["histogram_bins"],
+                                           sampling="ours", epsilon=0.2))
+    assert short.parameters == a.parameters
+    assert np.array_equal(short.pssd, a.pssd)
+    with pytest.raises(TypeError, match="got both number_of_reference_points and refs"):
+        isomatch.describe(mesh, refs=12, number_of_reference_points=12)
+    # The manifest's former keys are not names.
+    for old in ("seed", "esig_points", "max_samples", "eigenfunctions", "lumped"):
         with pytest.raises(TypeError, match=f"unexpected keyword argument '{old}'"):
             isomatch.describe(mesh, **{old: 1})
     with pytest.raises(TypeError, match="unexpected keyword argument 'colour'"):
