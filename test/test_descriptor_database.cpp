@@ -89,21 +89,7 @@ bool message_contains(const std::exception& e, const std::string& text) {
 // ---------------------------------------------------------------------------------------------
 
 BOOST_AUTO_TEST_CASE(parameters_text_round_trips) {
-  Descriptor_parameters p;
-  p.number_of_eigenfunctions = 7;
-  p.lumped_mass = true;
-  p.critical_point_simplification = Critical_point_simplification::paper_epsilon;
-  p.epsilon_ratio = 0.1 + 0.2;  // not a short decimal: needs all 17 digits
-  p.esig_surface_points = 1234;
-  p.esig_use_mesh_vertices = true;
-  p.esig_neighbors = 11;
-  p.random_seed = 18446744073709551615ull;
-  p.anchor_threshold_samples = 77;
-  p.sampling_strategy = Sampling_strategy::uniform;
-  p.chi2_threshold = 3e-7;
-  p.maximum_number_of_samples = 321;
-  p.histogram_bins = 9;
-  p.number_of_reference_points = 33;
+  const Descriptor_parameters p = non_default_descriptor_parameters();
   BOOST_TEST((parse_descriptor_parameters(p.to_string(), "test") == p));
   BOOST_TEST((parse_descriptor_parameters(Descriptor_parameters().to_string(), "test") == Descriptor_parameters()));
 }

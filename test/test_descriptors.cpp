@@ -738,21 +738,7 @@ BOOST_AUTO_TEST_CASE(every_parameter_has_one_name_in_the_pack_the_text_and_the_f
   // Each parameter set to a value other than its default, through its named parameter: the pack,
   // the text form and the .isod fields all carry it (a parameter left out of one of them would
   // come back at its default).
-  Descriptor_parameters p;
-  p.number_of_eigenfunctions = 7;
-  p.lumped_mass = true;
-  p.critical_point_simplification = Critical_point_simplification::paper_epsilon;
-  p.epsilon_ratio = 0.1 + 0.2;
-  p.esig_surface_points = 1234;
-  p.esig_use_mesh_vertices = true;
-  p.esig_neighbors = 11;
-  p.random_seed = 18446744073709551615ull;
-  p.anchor_threshold_samples = 77;
-  p.sampling_strategy = Sampling_strategy::uniform;
-  p.chi2_threshold = 3e-7;
-  p.maximum_number_of_samples = 321;
-  p.histogram_bins = 9;
-  p.number_of_reference_points = 33;
+  Descriptor_parameters p = non_default_descriptor_parameters();
   const auto np = parameters::number_of_eigenfunctions(7)
                       .lumped_mass(true)
                       .critical_point_simplification(Critical_point_simplification::paper_epsilon)

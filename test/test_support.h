@@ -3,6 +3,7 @@
 #ifndef ISOMATCH_TEST_SUPPORT_H
 #define ISOMATCH_TEST_SUPPORT_H
 
+#include <isomatch/descriptor_parameters.h>
 #include <isomatch/mesh.h>
 
 #include <algorithm>
@@ -109,6 +110,27 @@ inline double sphere_relative_error(const std::vector<double>& eigenvalues) {
     for (int copy = 0; copy < 2 * l + 1; ++copy, ++i)
       worst = std::max(worst, std::abs(eigenvalues[i] - l * (l + 1)) / (l * (l + 1)));
   return worst;
+}
+
+/// Every descriptor parameter at a value other than its default (epsilon_ratio one that needs all
+/// 17 digits in text), so that a parameter a round trip drops comes back visibly different.
+inline Descriptor_parameters non_default_descriptor_parameters() {
+  Descriptor_parameters p;
+  p.number_of_eigenfunctions = 7;
+  p.lumped_mass = true;
+  p.critical_point_simplification = Critical_point_simplification::paper_epsilon;
+  p.epsilon_ratio = 0.1 + 0.2;
+  p.esig_surface_points = 1234;
+  p.esig_use_mesh_vertices = true;
+  p.esig_neighbors = 11;
+  p.random_seed = 18446744073709551615ull;
+  p.anchor_threshold_samples = 77;
+  p.sampling_strategy = Sampling_strategy::uniform;
+  p.chi2_threshold = 3e-7;
+  p.maximum_number_of_samples = 321;
+  p.histogram_bins = 9;
+  p.number_of_reference_points = 33;
+  return p;
 }
 
 }  // namespace test_support
