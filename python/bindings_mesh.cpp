@@ -9,8 +9,10 @@
 
 #include <pybind11/stl.h>
 
+#include <array>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 namespace isomatch {
 namespace python {
@@ -36,7 +38,8 @@ std::shared_ptr<Python_mesh> finish_mesh(std::string name, Mesh mesh, Mesh_repor
 namespace {
 
 /// Mesh(vertices, faces): the arrays as a polygon soup, validated as a mesh file is.
-std::shared_ptr<Python_mesh> mesh_from_arrays(const py::array& vertices, const py::array& faces, bool keep_all_components) {
+std::shared_ptr<Python_mesh> mesh_from_arrays(const py::array& vertices, const py::array& faces, bool keep_all_components,
+                                              bool strict) {
   const std::string source = "Mesh(vertices, faces)";
   if (vertices.ndim() != 2 || vertices.shape(1) != 3)
     throw Input_error(source + ": vertices must be an (n, 3) array, got shape " +
@@ -62,7 +65,7 @@ std::shared_ptr<Python_mesh> mesh_from_arrays(const py::array& vertices, const p
     }
   py::gil_scoped_release release;
   Mesh_report report;
-  Mesh mesh = mesh_from_polygon_soup(std::move(soup), source, keep_all_components, &report);
+  Mesh mesh = mesh_from_polygon_soup(std::move(soup), source, keep_all_components, &report, strict);
   return finish_mesh("", std::move(mesh), std::move(report));
 }
 
@@ -85,6 +88,18 @@ void bind_mesh(py::module_& m) {
       .def_readonly("reoriented_faces", &Mesh_report::reoriented_faces)
       .def_readonly("components", &Mesh_report::components)
       .def_readonly("dropped_component_vertices", &Mesh_report::dropped_component_vertices)
+      .def_readonly("reconstructed_from_points", &Mesh_report::reconstructed_from_points,
+                    "points of a cloud whose surface was reconstructed (0 for a mesh)")
+      .def_readonly("strict", &Mesh_report::strict, "read with strict=True: defects were refused, not repaired")
+      .def_readonly("removed_degenerate_faces", &Mesh_report::removed_degenerate_faces,
+                    "zero-area or needle faces removed")
+      .def_readonly("collapsed_edges", &Mesh_report::collapsed_edges, "shortest edges of degenerate faces collapsed")
+      .def_readonly("cut_non_manifold_edges", &Mesh_report::cut_non_manifold_edges,
+                    "edges in more than two faces, cut into manifold sheets")
+      .def_readonly("split_non_manifold_vertices", &Mesh_report::split_non_manifold_vertices,
+                    "vertex copies added to split non-manifold vertices and cut non-manifold edges")
+      .def_readonly("repaired_area_change", &Mesh_report::repaired_area_change,
+                    "|area after - area before| of the degenerate-face removal")
       .def_readonly("changes", &Mesh_report::changes, "one human-readable line per change made")
       .def("__repr__", [](const Mesh_report& r) {
         std::ostringstream s;
@@ -97,8 +112,11 @@ void bind_mesh(py::module_& m) {
       "A validated triangle mesh: triangles only, oriented, manifold, no isolated vertex and, unless\n"
       "keep_all_components, the connected component of largest area.")
       .def(py::init(&mesh_from_arrays), py::arg("vertices"), py::arg("faces"), py::arg("keep_all_components") = false,
+           py::arg("strict") = false,
            "vertices: (n, 3) float64 array; faces: (m, 3) integer array of vertex indices. Validated and\n"
-           "repaired as a mesh file is (duplicates merged, orientation made consistent, ...; see .report).\n"
+           "repaired as a mesh file is (duplicates merged, orientation made consistent, non-manifold\n"
+           "vertices split, zero-area faces collapsed, ...; see .report); strict=True refuses the defects\n"
+           "that would be repaired (InvalidMeshError) instead.\n"
            "Raises InputError for arrays of the wrong shape or dtype, negative or out-of-range indices or\n"
            "non-finite coordinates, InvalidMeshError for a mesh that cannot be processed.")
       .def_property_readonly("vertices", [](const py::object& self) {
@@ -121,15 +139,33 @@ void bind_mesh(py::module_& m) {
                std::to_string(m.mesh.number_of_faces()) + " faces)";
       });
 
-  m.def("read_mesh", [](const py::object& path, bool keep_all_components) {
+  m.def("read_mesh", [](const py::object& path, bool keep_all_components, bool strict) {
         const std::string file = path_argument(path);
         py::gil_scoped_release release;
         Mesh_report report;
-        Mesh mesh = read_mesh(file, &report, parameters::keep_all_components(keep_all_components));
+        Mesh mesh = read_mesh(file, &report, parameters::keep_all_components(keep_all_components).strict(strict));
         return finish_mesh(mesh_name_from_path(file), std::move(mesh), std::move(report));
-      }, py::arg("path"), py::arg("keep_all_components") = false,
-      "Reads and validates an OFF, PLY, OBJ or STL file, optionally .xz or .gz compressed. Raises\n"
-      "InputError (or InvalidMeshError) naming the file and the problem.");
+      }, py::arg("path"), py::arg("keep_all_components") = false, py::arg("strict") = false,
+      "Reads and validates an OFF, PLY, OBJ or STL file or a point cloud (.xyz, .pts, PLY without\n"
+      "faces: its surface is reconstructed), optionally .xz or .gz compressed; repairs what can be\n"
+      "repaired (see .report), or with strict=True refuses it. Raises InputError (or InvalidMeshError)\n"
+      "naming the file and the problem.");
+
+  m.def("read_point_cloud", [](const py::object& path) {
+        const std::string file = path_argument(path);
+        std::vector<std::array<double, 3>> points;
+        {
+          py::gil_scoped_release release;
+          points = read_point_cloud(file);
+        }
+        py::array_t<double> array({static_cast<py::ssize_t>(points.size()), py::ssize_t(3)});
+        auto out = array.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < points.size(); ++i)
+          for (int c = 0; c < 3; ++c) out(static_cast<py::ssize_t>(i), c) = points[i][c];
+        return array;
+      }, py::arg("path"),
+      "The points of a point cloud (.xyz, .pts, PLY without faces) or the vertices of a mesh file, as an\n"
+      "(n, 3) float64 array. Raises InputError naming the file and the problem.");
 
   m.def("spectrum", [](const Python_mesh& mesh, int k, bool lumped) {
         auto spectrum = std::make_unique<Spectrum>();

@@ -40,6 +40,7 @@ from ._isomatch import (  # noqa: F401  (the public API)
     load_descriptor,
     mesh_name_from_path,
     read_mesh,
+    read_point_cloud,
     spectrum,
     __version__,
 )

@@ -28,11 +28,18 @@ class MeshReport:
     reoriented_faces: int
     components: int
     dropped_component_vertices: int
+    reconstructed_from_points: int
+    strict: bool
+    removed_degenerate_faces: int
+    collapsed_edges: int
+    cut_non_manifold_edges: int
+    split_non_manifold_vertices: int
+    repaired_area_change: float
     changes: list[str]
 
 class Mesh:
     def __init__(self, vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.integer],
-                 keep_all_components: bool = False) -> None: ...
+                 keep_all_components: bool = False, strict: bool = False) -> None: ...
     @property
     def vertices(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -42,7 +49,8 @@ class Mesh:
     @property
     def name(self) -> str: ...
 
-def read_mesh(path: _Path, keep_all_components: bool = False) -> Mesh: ...
+def read_mesh(path: _Path, keep_all_components: bool = False, strict: bool = False) -> Mesh: ...
+def read_point_cloud(path: _Path) -> npt.NDArray[np.float64]: ...
 def mesh_name_from_path(path: str) -> str: ...
 def spectrum(mesh: Mesh, k: int = 11,
              lumped: bool = False) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...

@@ -34,6 +34,43 @@ def test_mesh_from_arrays_has_the_validation_report():
     assert np.isfinite(view).all()
 
 
+def test_repairs_strict_and_point_clouds(tmp_path):
+    vertices, faces = torus(1.0, 0.3, 24, 10)
+    # Two tori touching at one point (the second is the first mirrored through vertex 0, its faces
+    # reversed to stay outward): a vertex with two fans, split by the repair, refused when strict.
+    both_vertices = np.vstack([vertices, 2 * vertices[0] - vertices])
+    both_faces = np.vstack([faces, faces[:, ::-1] + len(vertices)])
+    mesh = isomatch.Mesh(both_vertices, both_faces)
+    assert mesh.report.split_non_manifold_vertices == 1 and mesh.report.components == 2
+    assert not mesh.report.strict and any("non-manifold" in change for change in mesh.report.changes)
+    assert mesh.vertices.shape == (240, 3)  # the larger component (both are the same size)
+    with pytest.raises(isomatch.InvalidMeshError, match="non-manifold vertex"):
+        isomatch.Mesh(both_vertices, both_faces, strict=True)
+    path = tmp_path / "bowtie.off"
+    with open(path, "w") as f:
+        f.write(f"OFF\n{len(both_vertices)} {len(both_faces)} 0\n")
+        f.writelines("%.17g %.17g %.17g\n" % tuple(p) for p in both_vertices)
+        f.writelines("3 %d %d %d\n" % tuple(t) for t in both_faces)
+    assert isomatch.read_mesh(path).report.split_non_manifold_vertices == 1
+    with pytest.raises(isomatch.InvalidMeshError, match="bowtie.off: non-manifold vertex"):
+        isomatch.read_mesh(path, strict=True)
+    # A point cloud: its points as they are in the file, and the surface reconstructed on them.
+    n = 800
+    z = 1 - 2 * (np.arange(n) + 0.5) / n
+    angle = np.pi * (3 - np.sqrt(5)) * np.arange(n)
+    cloud = np.stack([np.sqrt(1 - z * z) * np.cos(angle), np.sqrt(1 - z * z) * np.sin(angle), z], axis=1)
+    cloud_path = tmp_path / "sphere.xyz"
+    with open(cloud_path, "w") as f:
+        f.writelines("%.17g %.17g %.17g\n" % tuple(p) for p in cloud)
+    points = isomatch.read_point_cloud(cloud_path)
+    assert points.shape == (n, 3) and points.dtype == np.float64
+    np.testing.assert_array_equal(points, cloud)
+    surface = isomatch.read_mesh(cloud_path)
+    assert surface.report.reconstructed_from_points == n and len(surface.vertices) > 0.9 * n
+    with pytest.raises(isomatch.InputError, match="missing.xyz"):
+        isomatch.read_point_cloud(tmp_path / "missing.xyz")
+
+
 def test_read_mesh_equals_the_arrays(meshes):
     mesh = isomatch.read_mesh(meshes["torus_thin"])
     vertices, faces = torus(1.0, 0.25, 32, 12)
