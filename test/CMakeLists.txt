@@ -22,10 +22,10 @@ foreach(source ${ISOMATCH_TEST_SOURCES})
   endif()
   set(selection)
   if(ISOMATCH_SANITIZE AND (name STREQUAL "test_shape_generators" OR name STREQUAL "test_tool_benchmark"))
-    # Instrumented, meshing the shapes of the synthetic database at full resolution with CGAL's
-    # surface mesher takes over ten minutes (the 42 of the default database, or 14 for the
-    # benchmark's synthetic run); the generator and benchmark code of those cases also runs in the
-    # other cases on smaller shapes, so the sanitizer job leaves them out (CI time).
+    # Instrumented, meshing synthetic databases with CGAL's surface mesher takes over ten minutes
+    # (the 42 shapes of the default database, the 14 of the benchmark's synthetic run, the four
+    # small databases of the determinism case); the generator and benchmark code of those cases
+    # also runs in the other cases, so the sanitizer job leaves them out (CI time).
     set(selection "--run_test=!@synthetic_database_meshing")
   endif()
   add_test(NAME ${name} COMMAND ${name} --log_level=test_suite ${selection})

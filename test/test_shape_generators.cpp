@@ -444,7 +444,10 @@ BOOST_AUTO_TEST_CASE(synthetic_poses_are_nearly_isometric_and_classes_differ,
   }
 }
 
-BOOST_AUTO_TEST_CASE(synthetic_database_is_deterministic_and_seeded) {
+// Four databases of 14 shapes (left out by the sanitizer job, as the default database's cases: the
+// noise case below runs the same generator instrumented).
+BOOST_AUTO_TEST_CASE(synthetic_database_is_deterministic_and_seeded,
+                     *boost::unit_test::label("synthetic_database_meshing")) {
   isomatch::Synthetic_database_options options;
   options.poses_per_class = 2;
   options.target_vertices = 500;  // the smallest allowed: this case meshes several databases
