@@ -13,7 +13,8 @@
 // - CGAL's front, a std::set ordered by (priority, address of the edge record), is ordered by
 //   (priority, the edge's point indices) through a std::less specialization for its key (it names
 //   a vertex type of this file): two edges proposing the same facet have the same priority;
-// - the facets are put in a canonical order (CGAL lists them through a map of vertex addresses).
+// - the facets are put in a canonical order and orientation (CGAL lists them through a map of
+//   vertex addresses, and orients them as it meets them).
 #include <isomatch/internal/mesh_readers.h>
 
 #include <CGAL/Advancing_front_surface_reconstruction_cell_base_3.h>
@@ -123,7 +124,10 @@ std::vector<std::vector<std::size_t>> reconstruct_surface(const std::vector<std:
   front.run();  // CGAL's defaults: radius ratio bound 5, beta 0.52
   std::vector<std::array<std::size_t, 3>> facets;
   CGAL::write_triple_indices(std::back_inserter(facets), front);
-  for (auto& f : facets) std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());  // keeps the orientation
+  // The set of facets is the same in every run, their orientation is not (CGAL orients them as it
+  // meets them): each is written with its indices in increasing order, and the validation that
+  // follows orients the surface consistently, the same way in every run.
+  for (auto& f : facets) std::sort(f.begin(), f.end());
   std::sort(facets.begin(), facets.end());
   std::vector<std::vector<std::size_t>> polygons;
   polygons.reserve(facets.size());
