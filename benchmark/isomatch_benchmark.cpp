@@ -67,7 +67,8 @@ double median(std::vector<double> v) {
             << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods LIST] [--jobs N]\n"
                "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n"
                "       isomatch_benchmark --check-determinism [--dataset DIR --classes CSV] [--jobs N]\n"
-               "  LIST: comma-separated among OurBGM,OurFV,Combined,Reuter06,RuSa08,Osada02,Hamza03 (default all)\n";
+               "  LIST: comma-separated among OurBGM,OurFV,Combined,Diffusion,Biharmonic,Reuter06,RuSa08,Osada02,Hamza03\n"
+               "  (default all; Diffusion and Biharmonic: ours over that distance, rows OurBGM/OurFV/Combined <distance>)\n";
   std::exit(2);
 }
 
@@ -294,6 +295,27 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
     out.push_back({"Combined", dissimilarity_matrix(descriptors, Matching_method::combined, options.jobs),
                    seconds_per_match(n, [&](std::size_t i, std::size_t j) {
                      return dissimilarity(descriptors[i], descriptors[j], Matching_method::combined);
+                   })});
+  }
+  // Ours over a spectral distance: the same three methods on those descriptors.
+  for (const auto& [family, distance] : spectral_families()) {
+    if (!options.families.count(family)) continue;
+    std::vector<Shape_descriptor> spectral;
+    for (const Shape_features& s : f) spectral.push_back(s.spectral_descriptors.at(family));
+    std::vector<Fiedler_feature> features;
+    for (const Shape_descriptor& d : spectral) features.push_back(d.fiedler);
+    const std::string suffix = std::string(" ") + enumerator_name(distance);
+    const std::string bgm = "OurBGM " + std::to_string(spectral[0].number_of_references()) + suffix;
+    std::cerr << bgm << ": " << n * (n - 1) / 2 << " matches\n";
+    out.push_back({bgm, dissimilarity_matrix(spectral, Matching_method::bipartite, options.jobs),
+                   seconds_per_match(n, [&](std::size_t i, std::size_t j) {
+                     return bipartite_matching_dissimilarity(spectral[i].pssd, spectral[j].pssd).dissimilarity;
+                   })});
+    out.push_back({"OurFV " + std::to_string(spectral[0].number_of_references()) + suffix,
+                   dissimilarity_matrix(spectral, Matching_method::fiedler, options.jobs), fiedler_scan_seconds(features)});
+    out.push_back({"Combined" + suffix, dissimilarity_matrix(spectral, Matching_method::combined, options.jobs),
+                   seconds_per_match(n, [&](std::size_t i, std::size_t j) {
+                     return dissimilarity(spectral[i], spectral[j], Matching_method::combined);
                    })});
   }
   if (options.families.count("Reuter06"))

@@ -11,6 +11,7 @@
 #include <limits>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -117,22 +118,79 @@ bool has_rows(const Shape_features& f, const std::set<std::string>& rows) {
 
 }  // namespace
 
-const std::set<std::string>& method_families() {
-  static const std::set<std::string> families = {"OurBGM", "OurFV", "Combined", "Reuter06", "RuSa08", "Osada02", "Hamza03"};
+const std::map<std::string, Descriptor_distance>& spectral_families() {
+  static const std::map<std::string, Descriptor_distance> families = {{"Diffusion", Descriptor_distance::diffusion},
+                                                                      {"Biharmonic", Descriptor_distance::biharmonic}};
   return families;
 }
 
+const std::set<std::string>& method_families() {
+  static const std::set<std::string> families = {"OurBGM",  "OurFV",   "Combined", "Diffusion", "Biharmonic",
+                                                 "Reuter06", "RuSa08", "Osada02",  "Hamza03"};
+  return families;
+}
+
+namespace {
+
+// The paper's parameters: every default, the geodesic distance.
+Descriptor_parameters paper_parameters() {
+  Descriptor_parameters p;
+  p.distance = Descriptor_distance::geodesic;
+  return p;
+}
+
+// Ours over each spectral distance a family asks for, from `cache_stem`.FAMILY.isod when it holds
+// one made with the same parameters, described and written there otherwise.
+// `mesh` gives the mesh, read only when a descriptor must be made.
+void add_spectral_descriptors(Shape_features& f, const std::string& name, const std::function<const Mesh&()>& mesh,
+                              const std::set<std::string>& families, const std::string& cache_stem) {
+  for (const auto& [family, distance] : spectral_families()) {
+    if (!families.count(family)) continue;
+    Descriptor_parameters p;
+    p.distance = distance;
+    const std::string path = cache_stem.empty() ? "" : cache_stem + "." + family + ".isod";
+    if (!path.empty() && fs::exists(path)) {
+      try {
+        Shape_descriptor cached = read_descriptor(path);
+        if (cached.parameters == p) {
+          f.spectral_descriptors[family] = std::move(cached);
+          continue;
+        }
+      } catch (const Error&) {
+        // A damaged cache entry is recomputed below.
+      }
+    }
+    Shape_descriptor d = describe_shape(mesh(), p);
+    d.name = name;
+    if (!path.empty()) write_descriptor(path, d);
+    f.spectral_descriptors[family] = std::move(d);
+  }
+}
+
+bool has_spectral_descriptors(const std::string& cache_stem, const std::set<std::string>& families) {
+  for (const auto& [family, distance] : spectral_families())
+    if (families.count(family) && !fs::exists(cache_stem + "." + family + ".isod")) return false;
+  return true;
+}
+
+}  // namespace
+
 Shape_features shape_features(const std::string& name, const std::string& mesh_path, const Mesh* mesh,
                               const std::set<std::string>& families, const std::string& cache_stem) {
-  const Descriptor_parameters parameters;
+  const Descriptor_parameters parameters = paper_parameters();
   const std::set<std::string> rows = required_rows(families);
   Shape_features f;
   if (!cache_stem.empty() && fs::exists(cache_stem + ".isod")) {
     try {
       Shape_descriptor cached = read_descriptor(cache_stem + ".isod");
       if (cached.parameters == parameters && (rows.empty() || read_features(cache_stem + ".features", f)) &&
-          has_rows(f, rows)) {
+          has_rows(f, rows) && has_spectral_descriptors(cache_stem, families)) {
         f.descriptor = std::move(cached);
+        Mesh read;
+        add_spectral_descriptors(f, name, [&]() -> const Mesh& {
+          if (!mesh && read.is_empty()) read = read_mesh(mesh_path);
+          return mesh ? *mesh : read;
+        }, families, cache_stem);
         return f;
       }
     } catch (const Error&) {
@@ -172,6 +230,7 @@ Shape_features shape_features(const std::string& name, const std::string& mesh_p
       if (families.count("Hamza03")) f.distributions["Hamza03 " + suffix] = geodesic_shape_distribution(g);
     }
   f.baseline_seconds = seconds_since(baselines);
+  add_spectral_descriptors(f, name, [&]() -> const Mesh& { return input; }, families, cache_stem);
 
   if (!cache_stem.empty()) {
     write_descriptor(cache_stem + ".isod", f.descriptor);

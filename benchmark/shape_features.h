@@ -21,8 +21,14 @@ constexpr std::size_t baseline_samples = 1024;
 /// The method families a run can ask for.
 const std::set<std::string>& method_families();
 
+/// The families of our method over a spectral distance and the distance each uses: ours with the
+/// parameter `distance` set to it, every other parameter at its default.
+const std::map<std::string, isomatch::Descriptor_distance>& spectral_families();
+
 struct Shape_features {
-  isomatch::Shape_descriptor descriptor;              ///< ours (OurBGM, OurFV)
+  isomatch::Shape_descriptor descriptor;              ///< ours, the paper's (OurBGM, OurFV, Combined): geodesic
+  /// Ours over a spectral distance, by family (spectral_families(): Diffusion, Biharmonic)
+  std::map<std::string, isomatch::Shape_descriptor> spectral_descriptors;
   Eigen::VectorXd shape_dna;                          ///< Reuter06
   std::map<std::string, isomatch::Descriptor_matrix> histogram_sets;  ///< by row name (RuSa08)
   std::map<std::string, Eigen::VectorXd> distributions;               ///< by row name (Osada02, Hamza03)

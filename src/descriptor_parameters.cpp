@@ -16,8 +16,10 @@ namespace {
 
 constexpr const char* simplification_names[] = {"none", "paper_epsilon", "persistence"};
 constexpr const char* sampling_strategy_names[] = {"ours", "fps", "uniform"};
+constexpr const char* distance_names[] = {"geodesic", "diffusion", "biharmonic"};
 static_assert(std::size(simplification_names) == std::size_t(Critical_point_simplification::persistence) + 1);
 static_assert(std::size(sampling_strategy_names) == std::size_t(Sampling_strategy::uniform) + 1);
+static_assert(std::size(distance_names) == std::size_t(Descriptor_distance::biharmonic) + 1);
 
 template <typename Enum, std::size_t N>
 const char* name_of(Enum value, const char* const (&names)[N]) {
@@ -34,6 +36,7 @@ void write_value(std::ostream& out, Number value) {
 }
 void write_value(std::ostream& out, Critical_point_simplification value) { out << enumerator_name(value); }
 void write_value(std::ostream& out, Sampling_strategy value) { out << enumerator_name(value); }
+void write_value(std::ostream& out, Descriptor_distance value) { out << enumerator_name(value); }
 
 [[noreturn]] void invalid_value(const std::string& name, const std::string& text, const std::string& expected) {
   throw Parameter_error("parameter " + name + " has the invalid value '" + text + "' (expected " + expected + ")");
@@ -87,6 +90,9 @@ void read_value(const std::string& text, const std::string& name, Critical_point
 void read_value(const std::string& text, const std::string& name, Sampling_strategy& out) {
   read_choice(text, name, sampling_strategy_names, out);
 }
+void read_value(const std::string& text, const std::string& name, Descriptor_distance& out) {
+  read_choice(text, name, distance_names, out);
+}
 
 // ----- ranges: numbers only -----
 
@@ -109,6 +115,7 @@ void check_range(T value, T minimum, T maximum, const char* name) {
 
 const char* enumerator_name(Critical_point_simplification value) { return name_of(value, simplification_names); }
 const char* enumerator_name(Sampling_strategy value) { return name_of(value, sampling_strategy_names); }
+const char* enumerator_name(Descriptor_distance value) { return name_of(value, distance_names); }
 
 bool Descriptor_parameters::operator==(const Descriptor_parameters& other) const {
 #define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \

@@ -21,6 +21,7 @@
 namespace isomatch {
 
 Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const Shape_samples& samples,
+                                                const Eigen::MatrixXd& distances, double maximum_distance,
                                                 std::size_t number_of_reference_points, int bins) {
   const std::size_t m = samples.number_of_samples();
   const std::size_t r = std::min(number_of_reference_points, m);
@@ -43,14 +44,14 @@ Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const S
   }
   std::vector<double> row(m);
   for (std::size_t i = 0; i < r; ++i) {
-    for (std::size_t j = 0; j < m; ++j) row[j] = samples.distances(i, j);
+    for (std::size_t j = 0; j < m; ++j) row[j] = distances(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
     double* out = &pssd(static_cast<Eigen::Index>(i), 0);
-    geodesic_histogram(row.data(), m, samples.g_max, bins, out);
+    geodesic_histogram(row.data(), m, maximum_distance, bins, out);
     const double b_max = *std::max_element(out, out + bins), b_min = *std::min_element(out, out + bins);
     out[bins] = b_max;
     out[bins + 1] = b_max - b_min;
     double mean_square = 0;
-    for (std::size_t j = 0; j < m; ++j) mean_square += std::pow(row[j] / samples.g_max, 2);
+    for (std::size_t j = 0; j < m; ++j) mean_square += std::pow(row[j] / maximum_distance, 2);
     out[bins + 2] = mean_square / static_cast<double>(m);
     // Surface variation 3 l1 / (l1 + l2 + l3) of the cell's covariance (Pauly et al. 2002, scaled
     // to [0, 1] as in the paper). A cell of fewer than 3 nodes has no covariance: 0.
@@ -92,6 +93,14 @@ Esig_options esig_options(const Descriptor_parameters& p) {
   return esig;
 }
 
+Spectral_distance_options spectral_distance_options(const Descriptor_parameters& p) {
+  Spectral_distance_options spectral;
+  spectral.distance = p.distance;
+  spectral.diffusion_time = p.diffusion_time;
+  spectral.distance_eigenfunctions = p.distance_eigenfunctions;
+  return spectral;
+}
+
 Sampling_options sampling_options(const Descriptor_parameters& p) {
   Sampling_options sampling;
   sampling.sampling_strategy = p.sampling_strategy;
@@ -118,10 +127,13 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
 
   const Clock::time_point t0 = Clock::now();
   Spectrum_options spectrum = spectrum_options(p);
-  // One solve for both uses: the anchors take eigenfunctions 2..number_of_eigenfunctions
-  // (select_anchors() reads no further), the descriptor keeps stored_eigenvalues eigenvalues.
-  spectrum.number_of_eigenfunctions = std::min<int>(std::max(p.number_of_eigenfunctions, stored_eigenvalues),
-                                                    static_cast<int>(mesh.number_of_vertices()));
+  // One solve for every use: the anchors take eigenfunctions 2..number_of_eigenfunctions
+  // (select_anchors() reads no further), the descriptor keeps stored_eigenvalues eigenvalues,
+  // a spectral distance takes distance_eigenfunctions.
+  const bool spectral_distance = p.distance != Descriptor_distance::geodesic;
+  spectrum.number_of_eigenfunctions =
+      std::min<int>(std::max({p.number_of_eigenfunctions, stored_eigenvalues, spectral_distance ? p.distance_eigenfunctions : 0}),
+                    static_cast<int>(mesh.number_of_vertices()));
   const Esig_options esig = esig_options(p);
   // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in
@@ -152,9 +164,22 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
   const Clock::time_point t4 = Clock::now();
 
-  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, p.number_of_reference_points, p.histogram_bins);
+  // The distances among Q that the PSSDs are made of: Q was sampled with geodesic distances
+  // in every case, the paper's sampling.
+  Eigen::MatrixXd spectral;
+  if (spectral_distance) {
+    spectral = pairwise_distances(
+        internal::spectral_embedding(mesh, a.spectrum, a.graph, a.samples.nodes, spectral_distance_options(p)));
+    if (!(spectral.maxCoeff() > 0))
+      throw Solver_error("mesh: the " + std::string(enumerator_name(p.distance)) +
+                         " distances among the samples are all zero (eigenfunctions constant on the samples)");
+  }
+  const Eigen::MatrixXd& distances = spectral_distance ? spectral : a.samples.distances;
+  const double maximum_distance = spectral_distance ? spectral.maxCoeff() : a.samples.g_max;
+  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, distances, maximum_distance,
+                                                  p.number_of_reference_points, p.histogram_bins);
   const Eigen::Index r = descriptor.pssd.rows();
-  descriptor.reference_geodesics = a.samples.distances.topLeftCorner(r, r) / a.samples.g_max;
+  descriptor.reference_geodesics = distances.topLeftCorner(r, r) / maximum_distance;
   descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
   for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
   descriptor.anchors = a.samples.anchors;
@@ -277,6 +302,7 @@ void write_field(Byte_writer& w, double v) { w.f64(v); }
 void write_field(Byte_writer& w, std::uint64_t v) { w.u64(v); }
 void write_field(Byte_writer& w, Critical_point_simplification v) { w.u8(static_cast<std::uint8_t>(v)); }
 void write_field(Byte_writer& w, Sampling_strategy v) { w.u8(static_cast<std::uint8_t>(v)); }
+void write_field(Byte_writer& w, Descriptor_distance v) { w.u8(static_cast<std::uint8_t>(v)); }
 static_assert(std::is_same_v<std::size_t, std::uint64_t>, "sizes are stored as u64 by the std::uint64_t overloads");
 
 void read_field(Byte_reader& r, const char*, int& v) { v = r.i32(); }
@@ -295,6 +321,9 @@ void read_field(Byte_reader& r, const char* name, Critical_point_simplification&
 void read_field(Byte_reader& r, const char* name, Sampling_strategy& v) {
   read_enumerator<Sampling_strategy, Sampling_strategy::uniform>(r, name, v);
 }
+void read_field(Byte_reader& r, const char* name, Descriptor_distance& v) {
+  read_enumerator<Descriptor_distance, Descriptor_distance::biharmonic>(r, name, v);
+}
 
 void write_parameters(Byte_writer& w, const Descriptor_parameters& p) {
 #define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
@@ -303,11 +332,16 @@ void write_parameters(Byte_writer& w, const Descriptor_parameters& p) {
 #undef ISOMATCH_descriptor_parameter
 }
 
-void read_parameters(Byte_reader& r, Descriptor_parameters& p) {
+// A version 1 file has the first isod_version_1_parameters fields; the later ones are what
+// isomatch computed before they existed: geodesic distances (diffusion_time and
+// distance_eigenfunctions then play no part and keep their defaults).
+void read_parameters(Byte_reader& r, std::uint32_t version, Descriptor_parameters& p) {
+  std::size_t field = 0;
 #define ISOMATCH_descriptor_parameter(name, type, default_value, minimum, maximum, flag, help, origin) \
-  read_field(r, #name, p.name);
+  if (version >= 2 || field++ < isod_version_1_parameters) read_field(r, #name, p.name);
 #include <isomatch/internal/descriptor_parameter_list.h>
 #undef ISOMATCH_descriptor_parameter
+  if (version == 1) p.distance = Descriptor_distance::geodesic;
 }
 
 }  // namespace
@@ -354,8 +388,8 @@ Shape_descriptor read_descriptor(const std::string& path) {
     throw Input_error(path + ": not an isomatch descriptor file (.isod)");
   Byte_reader header(path, data.data() + 4, 4);
   const std::uint32_t version = header.u32();
-  if (version != isod_format_version)
-    throw Input_error(path + ": descriptor format version " + std::to_string(version) + ", this isomatch reads version " +
+  if (version < 1 || version > isod_format_version)
+    throw Input_error(path + ": descriptor format version " + std::to_string(version) + ", this isomatch reads versions 1 to " +
                       std::to_string(isod_format_version) + " (extract the descriptor again)");
   boost::crc_32_type crc;
   crc.process_bytes(data.data(), data.size() - 4);
@@ -368,7 +402,7 @@ Shape_descriptor read_descriptor(const std::string& path) {
   r.u32();  // version
   Shape_descriptor d;
   d.name = r.text();
-  read_parameters(r, d.parameters);
+  read_parameters(r, version, d.parameters);
   const Descriptor_parameters& p = d.parameters;
   const std::size_t refs = r.count(8, "reference point");
   const std::size_t cols = r.count(8, "descriptor column");

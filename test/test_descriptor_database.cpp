@@ -275,7 +275,8 @@ BOOST_AUTO_TEST_CASE(shape_dna_of_the_sphere_is_its_analytic_spectrum) {
   // l = 3: the discretization error grows with the eigenvalue).
   const Eigen::VectorXd dna = shape_dna(shapes()[0]);
   BOOST_REQUIRE(dna.size() == 10);
-  BOOST_REQUIRE(shapes()[0].eigenvalues.size() == static_cast<std::size_t>(stored_eigenvalues));
+  // stored_eigenvalues at least (21 with the default diffusion distance's eigenpairs).
+  BOOST_REQUIRE(shapes()[0].eigenvalues.size() >= static_cast<std::size_t>(stored_eigenvalues));
   const double pi = std::acos(-1.0);
   for (Eigen::Index k = 0; k < 10; ++k) {
     const double exact = (k < 3 ? 8 : k < 8 ? 24 : 48) * pi;

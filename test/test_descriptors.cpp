@@ -29,8 +29,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The settings of every test here: the paper's, with a smaller eSIG to keep the suite fast.
-auto test_parameters() { return parameters::esig_surface_points(1500); }
+/// The settings of every test here: the paper's (geodesic distances), with a smaller eSIG to
+/// keep the suite fast. test_spectral_distances covers the spectral distances.
+auto test_parameters() { return parameters::esig_surface_points(1500).distance(Descriptor_distance::geodesic); }
 
 /// x -> scale R x + t, R a rotation about an oblique axis.
 Eigen::Matrix3d test_rotation() {
@@ -574,7 +575,7 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   const std::string bytes = read_bytes(path);
   const std::size_t r = d.number_of_references(), c = static_cast<std::size_t>(d.pssd.cols());
   const std::size_t s = d.samples.size(), k = d.eigenvalues.size();
-  const std::size_t parameters_size = 4 + 1 + 1 + 8 + 8 + 1 + 4 + 8 + 8 + 1 + 8 + 8 + 4 + 8;
+  const std::size_t parameters_size = 4 + 1 + 1 + 8 + 8 + 1 + 4 + 8 + 8 + 1 + 8 + 8 + 4 + 8 + 1 + 8 + 4;
   const std::size_t expected_size = 4 + 4 + 4 + d.name.size() + parameters_size + 16 + 8 * r * c + 8 * r * r + 24 +
                                     24 * s + 16 + 8 + 8 * k + 8 * r + 16 + 8 + 8 * (r > 1 ? r : 0) + 8 * r * c + 4;
   BOOST_TEST(bytes.size() == expected_size);
@@ -599,6 +600,25 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   boost::crc_32_type check;
   check.process_bytes("123456789", 9);
   BOOST_TEST(check.checksum() == 0xCBF43926u);
+}
+
+BOOST_AUTO_TEST_CASE(version_1_files_are_still_read) {
+  // Version 1 had the parameter fields up to number_of_reference_points: the same bytes without
+  // the last three fields (distance u8, diffusion_time f64, distance_eigenfunctions i32) read
+  // as the same descriptor, those parameters at their defaults (what version 1 computed).
+  Temporary_folder folder("descriptors");
+  const Shape_descriptor& d = synthetic_shape().descriptor;
+  write_descriptor(folder.file("v2.isod"), d);
+  std::string bytes = read_bytes(folder.file("v2.isod"));
+  const std::size_t new_fields = 12 + d.name.size() + 72;
+  bytes.erase(new_fields, 1 + 8 + 4);
+  bytes[4] = 1;
+  write_bytes(folder.file("v1.isod"), with_valid_checksum(bytes));
+  require_identical(d, read_descriptor(folder.file("v1.isod")));
+  // A version 2 file cut the same way is damaged, not old.
+  bytes[4] = 2;
+  write_bytes(folder.file("short.isod"), with_valid_checksum(bytes));
+  BOOST_CHECK_THROW(read_descriptor(folder.file("short.isod")), Input_error);
 }
 
 BOOST_AUTO_TEST_CASE(isod_round_trip_with_one_and_two_reference_points) {
@@ -637,9 +657,12 @@ BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
   expect_read_error(folder.file("flipped.isod"), "checksum mismatch");
   // The version is checked before the checksum: an old reader names the version, not damage.
   std::string version = bytes;
-  version[4] = 2;
+  version[4] = 3;
   write_bytes(folder.file("version.isod"), version);
-  expect_read_error(folder.file("version.isod"), "descriptor format version 2, this isomatch reads version 1");
+  expect_read_error(folder.file("version.isod"), "descriptor format version 3, this isomatch reads versions 1 to 2");
+  version[4] = 0;
+  write_bytes(folder.file("version0.isod"), version);
+  expect_read_error(folder.file("version0.isod"), "descriptor format version 0, this isomatch reads versions 1 to 2");
   write_bytes(folder.file("text.isod"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expect_read_error(folder.file("text.isod"), "not an isomatch descriptor file");
   write_bytes(folder.file("magic_only.isod"), "ISOD");
@@ -650,7 +673,7 @@ BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
 
   // Behind a valid checksum: sizes and values are still checked, and the offset named is the
   // file's.
-  const std::size_t counts = 12 + d.name.size() + 72;
+  const std::size_t counts = 12 + d.name.size() + 85;
   std::string huge = bytes;
   write_u64(huge, counts, std::uint64_t(1) << 60);
   write_bytes(folder.file("huge_count.isod"), with_valid_checksum(huge));
@@ -725,6 +748,7 @@ BOOST_AUTO_TEST_CASE(the_struct_entry_point_equals_the_named_parameters) {
   const Described_shape& shape = synthetic_shape();
   Descriptor_parameters p;
   p.esig_surface_points = 1500;  // test_parameters()
+  p.distance = Descriptor_distance::geodesic;
   BOOST_TEST((descriptor_parameters(test_parameters()) == p));
   const Shape_descriptor by_struct = [&] {
     Shape_descriptor d = describe_shape(shape.mesh, p);
@@ -752,7 +776,10 @@ BOOST_AUTO_TEST_CASE(every_parameter_has_one_name_in_the_pack_the_text_and_the_f
                       .chi2_threshold(3e-7)
                       .maximum_number_of_samples(321)
                       .histogram_bins(9)
-                      .number_of_reference_points(33);
+                      .number_of_reference_points(33)
+                      .distance(Descriptor_distance::biharmonic)
+                      .diffusion_time(0.25)
+                      .distance_eigenfunctions(13);
   BOOST_TEST((descriptor_parameters(np) == p));
   const Descriptor_parameters defaults;
   BOOST_TEST(p.to_string() != defaults.to_string());

@@ -130,6 +130,9 @@ inline Descriptor_parameters non_default_descriptor_parameters() {
   p.maximum_number_of_samples = 321;
   p.histogram_bins = 9;
   p.number_of_reference_points = 33;
+  p.distance = Descriptor_distance::biharmonic;  // the default is diffusion
+  p.diffusion_time = 0.25;
+  p.distance_eigenfunctions = 13;
   return p;
 }
 

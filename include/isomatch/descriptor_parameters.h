@@ -42,9 +42,25 @@ enum class Sampling_strategy {
   uniform
 };
 
+/// The intrinsic distance the PSSD histograms and statistics, their normalization and the
+/// reference-point distances are made of. The sample set Q is chosen with geodesic distances
+/// whatever this choice (the paper's sampling); spectral_distances.h defines the others.
+enum class Descriptor_distance {
+  /// The paper's: shortest paths on the eSIG.
+  geodesic,
+  /// Default. Diffusion distance at time t = diffusion_time / lambda_2 (Coifman & Lafon 2006):
+  /// little sensitive to local stretch and to short cuts, the spectral distance of Bronstein &
+  /// Bronstein, TPAMI 2011. Chosen as the default on the synthetic databases, where its BGM is
+  /// above the geodesic one in every measure (doc/results.md).
+  diffusion,
+  /// Biharmonic distance (Lipman, Rustamov & Funkhouser, TOG 2010).
+  biharmonic
+};
+
 /// The text name of an enumerator ("persistence", "ours", ...).
 const char* enumerator_name(Critical_point_simplification value);
 const char* enumerator_name(Sampling_strategy value);
+const char* enumerator_name(Descriptor_distance value);
 
 /// The default of every descriptor parameter (internal/descriptor_parameter_list.h), for the
 /// stages' own option structs.

@@ -9,6 +9,7 @@
 #include <isomatch/esig_geodesics.h>
 #include <isomatch/matching.h>
 #include <isomatch/sampling.h>
+#include <isomatch/spectral_distances.h>
 #include <isomatch/spectrum.h>
 
 #include <array>
@@ -39,7 +40,9 @@ struct Shape_descriptor {
   /// r x (B+4) PSSDs of the reference points, in sampling order: B histogram bins, b_max,
   /// b_max - b_min, mean squared normalized distance to Q, surface variation of the Voronoi cell.
   Descriptor_matrix pssd;
-  /// r x r geodesic distances among the reference points divided by g_max.
+  /// r x r distances among the reference points (geodesic, or the spectral distance that the
+  /// parameter `distance` chooses), divided by the largest such distance among Q (g_max for
+  /// geodesic ones).
   Eigen::MatrixXd reference_geodesics;
   /// Positions of all samples Q in sampling order; the first `anchors` are the anchors.
   std::vector<std::array<double, 3>> samples;
@@ -47,8 +50,8 @@ struct Shape_descriptor {
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
   double g_max = 0;                        ///< largest geodesic distance among Q (mesh units)
   double area = 0;                         ///< surface area (mesh units)
-  /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues)
-  /// (fewer on a mesh with fewer vertices)
+  /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues, and
+  /// distance_eigenfunctions for a spectral distance) (fewer on a mesh with fewer vertices)
   std::vector<double> eigenvalues;
   Fiedler_feature fiedler;                 ///< FV feature, computed once here
   Stage_timings timings;
@@ -69,6 +72,7 @@ Spectrum_options spectrum_options(const Descriptor_parameters& parameters);
 Critical_point_options critical_point_options(const Descriptor_parameters& parameters);
 Esig_options esig_options(const Descriptor_parameters& parameters);
 Sampling_options sampling_options(const Descriptor_parameters& parameters);
+Spectral_distance_options spectral_distance_options(const Descriptor_parameters& parameters);
 
 namespace internal {
 /// The compiled pipeline: every describe_shape() overload ends here.
@@ -76,9 +80,20 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
                                 Shape_analysis* analysis = nullptr);
 }  // namespace internal
 
-/// PSSDs of the first r samples of Q (paper §4.1) from a sample set on an eSIG.
+/// PSSDs of the first r samples of Q (paper §4.1) from a sample set on an eSIG and the
+/// distances among Q they are made of: `distances` is |Q| x |Q| (at least its first r rows are
+/// read), the histograms and the mean squared distance are normalized by `maximum_distance`; the
+/// surface variation is that of the samples' geodesic Voronoi cells.
 Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const Shape_samples& samples,
+                                                const Eigen::MatrixXd& distances, double maximum_distance,
                                                 std::size_t number_of_reference_points, int histogram_bins);
+
+/// The paper's PSSDs: those of the samples' geodesic distances, normalized by g_max.
+inline Descriptor_matrix point_statistical_descriptors(const Esig_graph& graph, const Shape_samples& samples,
+                                                       std::size_t number_of_reference_points, int histogram_bins) {
+  return point_statistical_descriptors(graph, samples, samples.distances, samples.g_max, number_of_reference_points,
+                                       histogram_bins);
+}
 
 /**
  * \brief Extracts the shape descriptor of a triangle mesh with a full parameter set: the whole
@@ -146,8 +161,12 @@ void write_descriptor(const std::string& path, const Shape_descriptor& descripto
 /// values, or PSSD values or normalized reference geodesic distances outside [0, 1].
 Shape_descriptor read_descriptor(const std::string& path);
 
-/// Format version written by write_descriptor() and the only one read_descriptor() accepts.
-constexpr std::uint32_t isod_format_version = 1;
+/// Format version written by write_descriptor(); read_descriptor() reads it and every older one.
+/// Version 2 added the parameters distance, diffusion_time and distance_eigenfunctions.
+constexpr std::uint32_t isod_format_version = 2;
+
+/// The parameter fields of a version 1 file: the first entries of the parameter list.
+constexpr std::size_t isod_version_1_parameters = 14;
 
 }  // namespace isomatch
 

@@ -17,7 +17,8 @@
 //    isomatch::internal_np::random_seed, which is CGAL's tag).
 //
 // The order is the order of the `.isod` parameter fields (doc/isod_format.md): a new parameter goes
-// at the end and changes isod_format_version. No include guard: included with different
+// at the end and changes isod_format_version (a file of an older version has the first fields
+// only, the others take their defaults: isod_version_1_parameters). No include guard: included with different
 // definitions of the macro, as CGAL's own parameters_interface.h.
 
 ISOMATCH_descriptor_parameter(number_of_eigenfunctions, int, 5, 2, std::numeric_limits<int>::max(), "number-of-eigenfunctions",
@@ -48,3 +49,11 @@ ISOMATCH_descriptor_parameter(maximum_number_of_samples, std::size_t, 400, 2, st
 ISOMATCH_descriptor_parameter(histogram_bins, int, 20, 1, 100000, "bins", "B: bins of the geodesic histograms", ISOMATCH)
 ISOMATCH_descriptor_parameter(number_of_reference_points, std::size_t, 100, 1, std::numeric_limits<std::size_t>::max(),
     "refs", "r: reference points, the first r samples (fewer if Q is smaller)", ISOMATCH)
+ISOMATCH_descriptor_parameter(distance, Descriptor_distance, Descriptor_distance::diffusion, Descriptor_distance::geodesic,
+    Descriptor_distance::biharmonic, "distance",
+    "geodesic (the paper's), diffusion or biharmonic: the distance of the PSSDs and of the reference points (Q is sampled geodesically)",
+    ISOMATCH)
+ISOMATCH_descriptor_parameter(diffusion_time, double, 0.1, 0.0, std::numeric_limits<double>::max(), "diffusion-time",
+    "t of the diffusion distance in units of 1/lambda_2, so that it does not depend on the shape's scale", ISOMATCH)
+ISOMATCH_descriptor_parameter(distance_eigenfunctions, int, 21, 2, std::numeric_limits<int>::max(),
+    "distance-eigenfunctions", "eigenpairs, including the constant one, of the diffusion and biharmonic distances", ISOMATCH)
