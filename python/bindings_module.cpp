@@ -2,6 +2,7 @@
 #include "bindings.h"
 
 #include <isomatch/exceptions.h>
+#include <isomatch/threads.h>
 
 namespace isomatch {
 namespace python {
@@ -71,4 +72,10 @@ PYBIND11_MODULE(_isomatch, m) {
   isomatch::python::bind_exceptions(m);
   isomatch::python::bind_mesh(m);
   isomatch::python::bind_descriptors(m);
+  m.def("set_thread_limit", &isomatch::set_thread_limit, pybind11::arg("limit"),
+        "set_thread_limit(limit) caps the threads of isomatch's parallel work in this process at limit\n"
+        "(0 lifts the cap). Several processes describing shapes on one machine (Dask worker processes,\n"
+        "batch jobs) should each take their share: isomatch.distributed sets it to the worker's threads.\n"
+        "Results do not depend on it.");
+  m.def("thread_limit", &isomatch::thread_limit, "The cap of set_thread_limit(), 0 if none.");
 }

@@ -2,6 +2,7 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
+#include <isomatch/threads.h>
 
 #include <algorithm>
 #include <atomic>
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 constexpr const char* isod_extension = ".isod";
 
 unsigned resolve_threads(unsigned threads, std::size_t work_items) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  if (threads == 0) threads = all_cores();
   return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, work_items)));
 }
 

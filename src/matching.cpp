@@ -7,6 +7,7 @@
 #include <isomatch/internal/fiedler_ordering.h>
 #include <isomatch/internal/l1_kernels.h>
 #include <isomatch/internal/linear_assignment.h>
+#include <isomatch/threads.h>
 
 #include <Eigen/Eigenvalues>
 #include <boost/graph/adjacency_list.hpp>
@@ -947,7 +948,7 @@ void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database
   require_fits(query, database, "fiedler_scan");
   const std::size_t stride = database.stride();
   const std::size_t count = database.size();
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  if (threads == 0) threads = all_cores();
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(count, 1)));
 
   std::vector<float> float_query;

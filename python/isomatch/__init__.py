@@ -41,7 +41,9 @@ from ._isomatch import (  # noqa: F401  (the public API)
     mesh_name_from_path,
     read_mesh,
     read_point_cloud,
+    set_thread_limit,
     spectrum,
+    thread_limit,
     __version__,
 )
 

@@ -61,8 +61,22 @@ def _mesh_paths(paths):
     return result
 
 
+def _limit_threads_to_worker():
+    """Caps isomatch's threads in this worker process at the worker's own threads: every worker
+    process of a machine would otherwise take all its cores (2 single-threaded workers on 2 cores
+    indexed TOSCA in 223 s against 148 s for `isomatch index --jobs 2`, doc/results.md)."""
+    try:
+        from dask.distributed import get_worker
+        threads = get_worker().nthreads
+    except (ImportError, ValueError, AttributeError):
+        return  # not in a Dask worker (a direct call): no cap
+    if _isomatch.thread_limit() != threads:
+        _isomatch.set_thread_limit(threads)
+
+
 def _describe_into_database(path, name, database_dir):
     """The task: describe one mesh into the database. Returns None, or the error message naming the file."""
+    _limit_threads_to_worker()
     try:
         database = _isomatch.Database(database_dir)
         database.add(_isomatch.read_mesh(path), name)

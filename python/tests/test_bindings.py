@@ -199,12 +199,45 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
     np.testing.assert_array_equal(c.samples, a.samples)
 
 
+def test_spectral_distance_descriptors_equal_the_tool(meshes, tool, tmp_path):
+    # distance is one keyword of the list like the others (default diffusion): the same bytes as
+    # the tool's --distance, for the default and for the paper's geodesic distance.
+    mesh = isomatch.read_mesh(meshes["torus_bumpy"])
+    d = isomatch.describe(mesh, **SMALL)
+    assert d.parameters["distance"] == "diffusion" and d.parameters["diffusion_time"] == 0.1
+    assert np.all((d.pssd >= 0) & (d.pssd <= 1)) and np.all(d.reference_geodesics <= 1)
+    geodesic = isomatch.describe(mesh, **SMALL, distance="geodesic")
+    for name, descriptor, options in (("diffusion", d, []), ("geodesic", geodesic, ["--distance", "geodesic"])):
+        descriptor.save(tmp_path / f"{name}_python.isod")
+        tool("describe", meshes["torus_bumpy"], "-o", tmp_path / f"{name}_tool.isod", *SMALL_OPTIONS, *options)
+        assert (tmp_path / f"{name}_python.isod").read_bytes() == (tmp_path / f"{name}_tool.isod").read_bytes()
+    assert not np.array_equal(geodesic.pssd, d.pssd)
+    with pytest.raises(isomatch.ParameterError, match="distance.*geodesic, diffusion or biharmonic"):
+        isomatch.describe(mesh, distance="euclidean")
+
+
+def test_thread_limit_changes_no_result(meshes):
+    mesh = isomatch.read_mesh(meshes["torus_bumpy"])
+    assert isomatch.thread_limit() == 0
+    free = isomatch.describe(mesh, **SMALL)
+    isomatch.set_thread_limit(1)
+    try:
+        assert isomatch.thread_limit() == 1
+        capped = isomatch.describe(mesh, **SMALL)
+    finally:
+        isomatch.set_thread_limit(0)
+    assert isomatch.thread_limit() == 0
+    np.testing.assert_array_equal(capped.pssd, free.pssd)
+    np.testing.assert_array_equal(capped.samples, free.samples)
+
+
 def test_parameters_keywords_and_errors(meshes):
     mesh = isomatch.read_mesh(meshes["torus_small"])
     defaults = isomatch.descriptor_parameters()
     assert defaults["number_of_reference_points"] == 100 and defaults["histogram_bins"] == 20
     assert defaults["sampling_strategy"] == "ours" and defaults["lumped_mass"] is False
     assert defaults["random_seed"] == 20091 and defaults["esig_surface_points"] == 8000
+    assert defaults["distance"] == "diffusion" and defaults["distance_eigenfunctions"] == 21
     a = isomatch.describe(mesh, **SMALL)
     assert a.parameters == dict(defaults, **SMALL)
     # Values out of their range or not among the choices: the library's ParameterError.
