@@ -8,7 +8,7 @@ read by `isomatch` like a mesh (surface reconstruction, then the mesh pipeline).
 Prints, per mesh and jitter, the relative error |l_i(cloud) - l_i(mesh)| / l_i(mesh) of the
 eigenvalues 2..11 (median and largest), and writes the clouds to DIR (default a temporary folder)
 as NAME_jJITTER.xyz for retrieval runs (`isomatch query DB CLOUD`)."""
-import argparse, json, lzma, gzip, os, subprocess, sys, tempfile
+import argparse, json, lzma, gzip, os, subprocess, sys, tempfile, zlib
 import numpy as np
 
 
@@ -43,6 +43,13 @@ def sample(points, faces, n, jitter, rng):
     return cloud
 
 
+def mesh_cloud(points, faces, name, n, jitter, seed):
+    """The cloud of mesh `name`: its random choices depend on (seed, jitter, name) only, so a mesh
+    gets the same cloud whichever meshes are measured with it and by whichever script."""
+    rng = np.random.default_rng([seed, int(round(jitter * 1000)), zlib.crc32(name.encode())])
+    return sample(points, faces, n, jitter, rng)
+
+
 def eigenvalues(isomatch, path):
     out = subprocess.run([isomatch, 'spectrum', path, '--k', '11', '--json'], capture_output=True, text=True)
     if out.returncode != 0:
@@ -67,8 +74,7 @@ def main():
         points, faces = read_off(mesh)
         reference = eigenvalues(args.isomatch, mesh)
         for jitter in args.jitter:
-            rng = np.random.default_rng([args.seed, int(round(jitter * 1000)), len(rows)])
-            cloud = sample(points, faces, args.points, jitter, rng)
+            cloud = mesh_cloud(points, faces, name, args.points, jitter, args.seed)
             path = os.path.join(work, f'{name}_j{jitter:g}.xyz')
             np.savetxt(path, cloud, fmt='%.9g')
             try:
