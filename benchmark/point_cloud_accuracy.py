@@ -16,11 +16,13 @@ def read_off(path):
     opener = lzma.open if path.endswith('.xz') else gzip.open if path.endswith('.gz') else open
     with opener(path, 'rt') as f:
         words = [w for line in f for w in line.split('#')[0].split()]
-    assert words[0].endswith('OFF'), path
+    if words[0] not in ('OFF', 'NOFF'):
+        raise SystemExit(f'{path}: not an OFF or NOFF file')
+    stride = 6 if words[0] == 'NOFF' else 3  # NOFF: a normal after each point
     nv, nf = int(words[1]), int(words[2])
     at = 4
-    points = np.array(words[at:at + 3 * nv], float).reshape(nv, 3)
-    at += 3 * nv
+    points = np.array(words[at:at + stride * nv], float).reshape(nv, stride)[:, :3]
+    at += stride * nv
     faces = []
     for _ in range(nf):
         k = int(words[at])
