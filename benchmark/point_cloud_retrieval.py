@@ -35,7 +35,7 @@ def main():
         os.makedirs(args.descriptors, exist_ok=True)
     hits = {}  # (jitter, method) -> [clouds, nearest right, nearest other than the source right]
     for cloud in args.clouds:
-        stem = os.path.basename(cloud).split('.')[0]
+        stem = re.sub(r'\.(xyz|pts|ply)(\.xz|\.gz)?$', '', os.path.basename(cloud))  # NAME_j0.1
         match = re.fullmatch(r'(.+)_j([0-9.]+)', stem)
         if not match or match.group(1) not in label:
             parser.error(f'{cloud}: not NAME_jJITTER.xyz with NAME in {args.classes}')
