@@ -8,7 +8,7 @@ read by `isomatch` like a mesh (surface reconstruction, then the mesh pipeline).
 Prints, per mesh and jitter, the relative error |l_i(cloud) - l_i(mesh)| / l_i(mesh) of the
 eigenvalues 2..11 (median and largest), and writes the clouds to DIR (default a temporary folder)
 as NAME_jJITTER.xyz for retrieval runs (`isomatch query DB CLOUD`)."""
-import argparse, json, lzma, gzip, os, subprocess, sys, tempfile, zlib
+import argparse, json, lzma, gzip, os, subprocess, tempfile, zlib
 import numpy as np
 
 
