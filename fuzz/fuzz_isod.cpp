@@ -5,7 +5,8 @@
 // trailer cut off.
 //
 // Beyond "no crash, only isomatch::Error": what read_descriptor() accepts, write_descriptor()
-// must write as a file read_descriptor() accepts again, and writing that one must give the
+// must write (in the layout it was read from: full for versions 1 and 2, compact for 3) as a
+// file read_descriptor() accepts again, and writing that one must give the
 // same bytes (the writer and the reader agree on the format); and the matchings must take it:
 // its dissimilarity to itself is 0 by both methods, as descriptor_database.h promises.
 #include "fuzz_support.h"
@@ -44,15 +45,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Shape_descriptor descriptor;
   if (!isomatch::fuzz::reader_accepts("read_descriptor", [&] { descriptor = isomatch::read_descriptor(path); }))
     return 0;
+  const isomatch::Isod_version layout = isomatch::read_isod_version(path) == static_cast<std::uint32_t>(isomatch::Isod_version::compact)
+                                            ? isomatch::Isod_version::compact
+                                            : isomatch::Isod_version::full;
   const std::string first = isomatch::fuzz::input_path("_first.isod"), second = isomatch::fuzz::input_path("_second.isod");
   const bool written = isomatch::fuzz::reader_accepts("write_descriptor", [&] {
-    isomatch::write_descriptor(first, descriptor);
+    isomatch::write_descriptor(first, descriptor, layout);
   });
   ISOMATCH_FUZZ_CHECK(written, "a descriptor read from a file can be written");
   Shape_descriptor again;
   const bool reread = isomatch::fuzz::reader_accepts("read_descriptor", [&] { again = isomatch::read_descriptor(first); });
   ISOMATCH_FUZZ_CHECK(reread, "a written descriptor reads back");
-  isomatch::write_descriptor(second, again);
+  isomatch::write_descriptor(second, again, layout);
   ISOMATCH_FUZZ_CHECK(file_bytes(first) == file_bytes(second), "write(read(write(d))) has the bytes of write(d)");
   for (const auto method : {isomatch::Matching_method::bipartite, isomatch::Matching_method::fiedler}) {
     double self = -1;

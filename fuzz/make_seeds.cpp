@@ -345,8 +345,9 @@ void add_mesh_seeds(Corpus& corpus) {
 }
 
 /// A `.isod` file without its CRC-32 trailer, as fuzz_isod takes it.
-std::string isod_body(const isomatch::Shape_descriptor& descriptor, const fs::path& scratch) {
-  isomatch::write_descriptor(scratch.string(), descriptor);
+std::string isod_body(const isomatch::Shape_descriptor& descriptor, const fs::path& scratch,
+                      isomatch::Isod_version layout = isomatch::Isod_version::full) {
+  isomatch::write_descriptor(scratch.string(), descriptor, layout);
   std::ifstream in(scratch, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   fs::remove(scratch);
@@ -361,6 +362,7 @@ void add_descriptor_seeds(Corpus& corpus) {
       isomatch::parameters::esig_surface_points(300).histogram_bins(4).number_of_reference_points(6).maximum_number_of_samples(12).anchor_threshold_samples(12));
   real.name = "torus";
   corpus.add("isod", "torus.isod", isod_body(real, scratch));
+  corpus.add("isod", "torus_compact.isod", isod_body(real, scratch, isomatch::Isod_version::compact));
 
   // The smallest consistent descriptor: one reference point, so no Fiedler vector.
   isomatch::Shape_descriptor single;
@@ -379,6 +381,7 @@ void add_descriptor_seeds(Corpus& corpus) {
   single.fiedler.feature = single.pssd.row(0).transpose();
   single.fiedler.block_size = 6;
   corpus.add("isod", "single_reference.isod", isod_body(single, scratch));
+  corpus.add("isod", "single_reference_compact.isod", isod_body(single, scratch, isomatch::Isod_version::compact));
 }
 
 void add_csv_seeds(Corpus& corpus) {

@@ -207,11 +207,13 @@ void bind_descriptors(py::module_& m) {
         return read_only_view(d.eigenvalues.data(), {static_cast<py::ssize_t>(d.eigenvalues.size())}, {sizeof(double)}, self);
       }, "the Laplace-Beltrami eigenvalues of the mesh computed on the way")
       .def_property_readonly("number_of_references", &Shape_descriptor::number_of_references)
-      .def("save", [](const Shape_descriptor& d, const py::object& path) {
+      .def("save", [](const Shape_descriptor& d, const py::object& path, bool compact) {
         const std::string file = path_argument(path);
         py::gil_scoped_release release;
-        write_descriptor(file, d);
-      }, py::arg("path"), "Writes the descriptor as a .isod file, atomically (what `isomatch describe -o` writes).")
+        write_descriptor(file, d, compact ? Isod_version::compact : Isod_version::full);
+      }, py::arg("path"), py::kw_only(), py::arg("compact") = false,
+      "Writes the descriptor as a .isod file, atomically (what `isomatch describe -o` writes; compact=True:\n"
+      "what `describe --compact` writes, the compact layout of doc/isod_format.md).")
       .def("__repr__", [](const Shape_descriptor& d) {
         return "Descriptor('" + d.name + "', " + std::to_string(d.number_of_references()) + " reference points, " +
                std::to_string(d.samples.size()) + " samples)";
@@ -265,16 +267,24 @@ void bind_descriptors(py::module_& m) {
       "the folder `isomatch index` writes.\n\n"
       "Database(folder) opens the database in folder, or creates it with the default parameters;\n"
       "Database(folder, **parameters) creates it with these (or opens it if it has them: ParameterError\n"
-      "if it holds descriptors made with others).\n\n" + keywords_doc()).c_str())
-      .def(py::init([](const py::object& folder, const py::kwargs& kwargs) {
+      "if it holds descriptors made with others). compact=True: a database of compact .isod files\n"
+      "(`isomatch index --compact`; ParameterError if the folder holds a database of full ones).\n\n" +
+      keywords_doc()).c_str())
+      .def(py::init([](const py::object& folder, bool compact, const py::kwargs& kwargs) {
              const std::string path = path_argument(folder);
              const Descriptor_parameters parameters = parameters_from_keywords(kwargs, "Database");
              const bool defaults = kwargs.empty();
+             const Isod_version layout = compact ? Isod_version::compact : Isod_version::full;
              py::gil_scoped_release release;
-             if (defaults && std::filesystem::exists(std::filesystem::path(path) / Descriptor_database::manifest_name))
-               return Descriptor_database::open(path);
-             return Descriptor_database::create(path, parameters);
-           }), py::arg("folder"))
+             if (defaults && std::filesystem::exists(std::filesystem::path(path) / Descriptor_database::manifest_name)) {
+               const Descriptor_database existing = Descriptor_database::open(path);
+               if (!compact) return existing;
+               return Descriptor_database::create(path, existing.parameters(), layout);  // refuses a full one
+             }
+             return Descriptor_database::create(path, parameters, layout);
+           }), py::arg("folder"), py::kw_only(), py::arg("compact") = false)
+      .def_property_readonly("compact", [](const Descriptor_database& d) { return d.isod_version() == Isod_version::compact; },
+           "whether the database's .isod files have the compact layout")
       .def_property_readonly("folder", &Descriptor_database::folder)
       .def_property_readonly("parameters", [](const Descriptor_database& d) { return parameters_dict(d.parameters()); })
       .def_property_readonly("names", &Descriptor_database::names, "the shape names, sorted (the order of distances())")

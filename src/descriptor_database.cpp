@@ -172,14 +172,19 @@ Descriptor_database Descriptor_database::open(const std::string& folder) {
   if (entries["format"] != std::to_string(format_version))
     throw Input_error(path + ": database format " + entries["format"] + ", this isomatch reads format " +
                       std::to_string(format_version));
-  if (entries["isod_format"] != std::to_string(isod_format_version))
-    throw Input_error(path + ": the database holds .isod files of format version " + entries["isod_format"] +
-                      ", this isomatch reads version " + std::to_string(isod_format_version) +
+  const std::string& isod_format = entries["isod_format"];
+  const std::string full = std::to_string(static_cast<std::uint32_t>(Isod_version::full));
+  const std::string compact = std::to_string(static_cast<std::uint32_t>(Isod_version::compact));
+  if (isod_format != full && isod_format != compact)
+    throw Input_error(path + ": the database holds .isod files of format version " + isod_format +
+                      ", this isomatch reads databases of versions " + full + " and " + compact +
                       " (index the meshes again into a new folder)");
-  return Descriptor_database(folder, parse_descriptor_parameters(entries["parameters"], path));
+  return Descriptor_database(folder, parse_descriptor_parameters(entries["parameters"], path),
+                             isod_format == full ? Isod_version::full : Isod_version::compact);
 }
 
-Descriptor_database Descriptor_database::create(const std::string& folder, const Descriptor_parameters& parameters) {
+Descriptor_database Descriptor_database::create(const std::string& folder, const Descriptor_parameters& parameters,
+                                                Isod_version isod_version) {
   std::error_code error;
   if (fs::exists(manifest_path(folder), error)) {
     Descriptor_database existing = open(folder);
@@ -187,6 +192,10 @@ Descriptor_database Descriptor_database::create(const std::string& folder, const
       throw Parameter_error(folder + ": the database holds descriptors made with\n  " +
                             existing.parameters().to_string() + "\nbut these would be made with\n  " +
                             parameters.to_string() + "\nuse the database's settings or another folder");
+    if (existing.isod_version() != isod_version)
+      throw Parameter_error(folder + ": the database holds " + isod_version_name(existing.isod_version()) +
+                            " .isod files, not " + isod_version_name(isod_version) +
+                            " ones: use its layout or another folder");
     return existing;
   }
   if (fs::exists(folder, error) && !fs::is_directory(folder, error))
@@ -200,10 +209,10 @@ Descriptor_database Descriptor_database::create(const std::string& folder, const
     out << "# isomatch descriptor database: one <name>.isod file per shape in this folder, every one made with\n"
            "# the parameters below (Descriptor_parameters::to_string()).\n"
         << "format " << format_version << "\n"
-        << "isod_format " << isod_format_version << "\n"
+        << "isod_format " << static_cast<std::uint32_t>(isod_version) << "\n"
         << "parameters " << parameters.to_string() << "\n";
   });
-  return Descriptor_database(folder, parameters);
+  return Descriptor_database(folder, parameters, isod_version);
 }
 
 std::vector<std::string> Descriptor_database::names() const {
@@ -235,6 +244,11 @@ bool Descriptor_database::contains(const std::string& name) const {
 Shape_descriptor Descriptor_database::load(const std::string& name) const {
   if (!is_valid_name(name)) throw Input_error(m_folder + ": '" + name + "' is not a valid shape name");
   const std::string file = path(name);
+  const std::uint32_t version = read_isod_version(file);
+  if (version != static_cast<std::uint32_t>(m_isod_version))
+    throw Input_error(file + ": .isod format version " + std::to_string(version) + " in a database of " +
+                      isod_version_name(m_isod_version) + " files (version " +
+                      std::to_string(static_cast<std::uint32_t>(m_isod_version)) + ")");
   Shape_descriptor descriptor = read_descriptor(file);
   if (descriptor.name != name)
     throw Input_error(file + ": holds the descriptor of '" + descriptor.name + "', not of '" + name + "'");
@@ -257,7 +271,7 @@ void Descriptor_database::add(const Shape_descriptor& descriptor) const {
     throw Parameter_error(m_folder + ": the descriptor of '" + descriptor.name + "' was made with\n  " +
                           descriptor.parameters.to_string() + "\nbut the database holds descriptors made with\n  " +
                           m_parameters.to_string());
-  write_descriptor(path(descriptor.name), descriptor);
+  write_descriptor(path(descriptor.name), descriptor, m_isod_version);
 }
 
 Database_merge_summary merge_descriptor_databases(const std::vector<std::string>& inputs, const std::string& output) {
@@ -272,6 +286,11 @@ Database_merge_summary merge_descriptor_databases(const std::vector<std::string>
       throw Parameter_error(database.folder() + ": made with other descriptor parameters than " + first.folder() +
                             ", the databases cannot be merged:\n  " + database.parameters().to_string() + "\n  " +
                             first.parameters().to_string());
+  for (const Descriptor_database& database : databases)
+    if (database.isod_version() != first.isod_version())
+      throw Parameter_error(database.folder() + " holds " + isod_version_name(database.isod_version()) + " .isod files and " +
+                            first.folder() + " " + isod_version_name(first.isod_version()) +
+                            " ones: the databases cannot be merged");
 
   // Name -> the file it is copied from: the first database holding it; an existing output
   // comes last, so its own files are compared with the inputs' like any other.
@@ -288,7 +307,7 @@ Database_merge_summary merge_descriptor_databases(const std::vector<std::string>
     }
   }
 
-  const Descriptor_database merged = Descriptor_database::create(output, first.parameters());
+  const Descriptor_database merged = Descriptor_database::create(output, first.parameters(), first.isod_version());
   Database_merge_summary summary;
   for (const auto& [name, source] : source_of_name) {
     if (merged.contains(name)) {  // identical, as checked above

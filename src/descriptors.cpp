@@ -2,6 +2,7 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
+#include <isomatch/internal/l1_kernels.h>
 #include <isomatch/internal/mesh_topology.h>
 
 #include <Eigen/Eigenvalues>
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -212,6 +214,12 @@ class Byte_writer {
     m_buffer.insert(m_buffer.end(), p, p + size);
   }
   void u8(std::uint8_t v) { m_buffer.push_back(v); }
+  void u16(std::uint16_t v) {
+    for (int i = 0; i < 2; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
+  }
+  void u24(std::uint32_t v) {
+    for (int i = 0; i < 3; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
+  }
   void u32(std::uint32_t v) {
     for (int i = 0; i < 4; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
   }
@@ -226,6 +234,11 @@ class Byte_writer {
   }
   void f64s(const double* v, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) f64(v[i]);
+  }
+  void f32(float v) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    u32(bits);
   }
   void text(const std::string& s) {
     u32(static_cast<std::uint32_t>(s.size()));
@@ -251,6 +264,18 @@ class Byte_reader {
     need(1);
     return m_data[m_offset++];
   }
+  std::uint32_t u16() {
+    need(2);
+    const std::uint32_t v = m_data[m_offset] | std::uint32_t(m_data[m_offset + 1]) << 8;
+    m_offset += 2;
+    return v;
+  }
+  std::uint32_t u24() {
+    need(3);
+    std::uint32_t v = 0;
+    for (int i = 0; i < 3; ++i) v |= std::uint32_t(m_data[m_offset++]) << (8 * i);
+    return v;
+  }
   std::uint32_t u32() {
     need(4);
     std::uint32_t v = 0;
@@ -271,9 +296,17 @@ class Byte_reader {
     if (!std::isfinite(v)) fail("non-finite value");
     return v;
   }
-  /// A count of items of `item_bytes` each that must fit in what is left of the file.
-  std::size_t count(std::size_t item_bytes, const char* what) {
-    const std::uint64_t n = u64();
+  float f32() {
+    const std::uint32_t bits = u32();
+    float v;
+    std::memcpy(&v, &bits, 4);
+    if (!std::isfinite(v)) fail("non-finite value");
+    return v;
+  }
+  /// A count (u64 in the full layout, u32 in the compact one) of items of `item_bytes` each that
+  /// must fit in what is left of the file.
+  std::size_t count(std::size_t item_bytes, const char* what, bool wide = true) {
+    const std::uint64_t n = wide ? u64() : u32();
     if (item_bytes > 0 && n > (m_size - m_offset) / item_bytes) fail(std::string("impossible ") + what + " count");
     return static_cast<std::size_t>(n);
   }
@@ -344,15 +377,78 @@ void read_parameters(Byte_reader& r, std::uint32_t version, Descriptor_parameter
   if (version == 1) p.distance = Descriptor_distance::geodesic;
 }
 
-}  // namespace
+// ---- The compact layout (version 3) --------------------------------------------------------
+// What matching reads, compactly (doc/isod_format.md): the histograms as the integer counts they
+// are made of (exact), b_max and b_max - b_min recomputed from them, the two real PSSD columns as
+// multiples of descriptor_quantum (the rounding BGM applies anyway), the upper triangle of the
+// reference distances in 12-bit fixed point, two values in three bytes, and the positions of the
+// reference points in float32.
 
-void write_descriptor(const std::string& path, const Shape_descriptor& d) {
-  Byte_writer w;
-  w.bytes(isod_magic, 4);
-  w.u32(isod_format_version);
-  w.text(d.name);
-  write_parameters(w, d.parameters);
+/// Scale of the 12-bit fixed point of the normalized reference distances.
+constexpr double reference_distance_scale = 4095.0;
+
+/// The total T and the counts of a PSSD row whose histogram entries are all count / T (as
+/// geodesic_histogram() computes them, T at most 65535), and whose b_max and b_max - b_min are
+/// those of the histogram, bit for bit. False if the row is not of that form.
+bool histogram_counts(const double* row, int bins, std::uint32_t& total, std::vector<std::uint16_t>& counts) {
+  counts.assign(static_cast<std::size_t>(bins), 0);
+  const double b_max = *std::max_element(row, row + bins), b_min = *std::min_element(row, row + bins);
+  if (row[bins] != b_max || row[bins + 1] != b_max - b_min) return false;
+  if (b_max == 0) {  // no distance counted: geodesic_histogram() leaves every bin at 0
+    total = 0;
+    return true;
+  }
+  double smallest = b_max;
+  for (int b = 0; b < bins; ++b)
+    if (row[b] > 0) smallest = std::min(smallest, row[b]);
+  // The smallest non-zero entry is c / T for a small count c: try c = 1, 2, ... until T is too large.
+  for (double c = 1;; ++c) {
+    const double t = std::nearbyint(c / smallest);
+    if (t > 65535) return false;
+    if (t < 1) continue;
+    std::uint64_t sum = 0;
+    bool exact = true;
+    for (int b = 0; b < bins && exact; ++b) {
+      const double count = std::nearbyint(row[b] * t);
+      exact = count >= 0 && count <= t && count / t == row[b];
+      counts[static_cast<std::size_t>(b)] = static_cast<std::uint16_t>(count);
+      sum += static_cast<std::uint64_t>(count);
+    }
+    if (exact && sum == static_cast<std::uint64_t>(t)) {
+      total = static_cast<std::uint32_t>(t);
+      return true;
+    }
+  }
+}
+
+/// Whether every PSSD row is a histogram of counts (see histogram_counts()) followed by two real
+/// columns: then the compact layout stores the PSSD as counts, else as f64.
+bool pssd_is_histograms(const Descriptor_matrix& pssd, int bins) {
+  std::vector<std::uint16_t> counts;
+  std::uint32_t total = 0;
+  for (Eigen::Index i = 0; i < pssd.rows(); ++i)
+    if (!histogram_counts(&pssd(i, 0), bins, total, counts)) return false;
+  return true;
+}
+
+enum Pssd_encoding : std::uint8_t { histogram_counts_encoding = 0, f64_encoding = 1 };
+
+/// The upper triangle (i < j, row by row) of a normalized distance matrix in 12-bit fixed point.
+std::vector<std::uint32_t> quantized_upper_triangle(const Eigen::MatrixXd& distances) {
+  std::vector<std::uint32_t> values;
+  for (Eigen::Index i = 0; i < distances.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < distances.cols(); ++j)
+      values.push_back(static_cast<std::uint32_t>(
+          std::nearbyint(std::min(std::max(distances(i, j), 0.0), 1.0) * reference_distance_scale)));
+  return values;
+}
+
+void write_full_layout(Byte_writer& w, const Shape_descriptor& d) {
   const std::size_t r = static_cast<std::size_t>(d.pssd.rows()), cols = static_cast<std::size_t>(d.pssd.cols());
+  if (static_cast<std::size_t>(d.fiedler.fiedler_vector.size()) != (r > 1 ? r : 0) || d.samples.size() < r)
+    throw Parameter_error("write_descriptor: the descriptor of '" + d.name +
+                          "' has no Fiedler vector or too few samples for a full .isod file (it was read "
+                          "from a compact one): write it compact");
   w.u64(r);
   w.u64(cols);
   w.f64s(d.pssd.data(), r * cols);
@@ -372,37 +468,74 @@ void write_descriptor(const std::string& path, const Shape_descriptor& d) {
   w.u64(static_cast<std::uint64_t>(d.fiedler.fiedler_vector.size()));
   w.f64s(d.fiedler.fiedler_vector.data(), static_cast<std::size_t>(d.fiedler.fiedler_vector.size()));
   w.f64s(d.fiedler.feature.data(), static_cast<std::size_t>(d.fiedler.feature.size()));
-  boost::crc_32_type crc;
-  crc.process_bytes(w.buffer().data(), w.buffer().size());
-  w.u32(crc.checksum());
-  internal::write_file_atomically(
-      path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(w.buffer().data()), w.buffer().size()); },
-      true);
 }
 
-Shape_descriptor read_descriptor(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Input_error(path + ": cannot open the descriptor file");
-  const std::vector<unsigned char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (data.size() < 12 || std::memcmp(data.data(), isod_magic, 4) != 0)
-    throw Input_error(path + ": not an isomatch descriptor file (.isod)");
-  Byte_reader header(path, data.data() + 4, 4);
-  const std::uint32_t version = header.u32();
-  if (version < 1 || version > isod_format_version)
-    throw Input_error(path + ": descriptor format version " + std::to_string(version) + ", this isomatch reads versions 1 to " +
-                      std::to_string(isod_format_version) + " (extract the descriptor again)");
-  boost::crc_32_type crc;
-  crc.process_bytes(data.data(), data.size() - 4);
-  Byte_reader tail(path, data.data() + data.size() - 4, 4);
-  if (crc.checksum() != tail.u32()) throw Input_error(path + ": corrupted descriptor file (checksum mismatch)");
+void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
+  const std::size_t r = static_cast<std::size_t>(d.pssd.rows()), cols = static_cast<std::size_t>(d.pssd.cols());
+  const int bins = d.parameters.histogram_bins;
+  if (r > 65535 || d.samples.size() > 0xFFFFFFFFu || d.samples.size() < r)
+    throw Parameter_error("write_descriptor: " + std::to_string(r) + " reference points and " +
+                          std::to_string(d.samples.size()) +
+                          " samples cannot be stored in a compact .isod file (at most 65535 reference points, "
+                          "each with its sample position)");
+  w.u32(static_cast<std::uint32_t>(r));
+  w.u32(static_cast<std::uint32_t>(cols));
+  const bool counts_encoding = static_cast<long long>(cols) == bins + 4LL && pssd_is_histograms(d.pssd, bins);
+  w.u8(counts_encoding ? histogram_counts_encoding : f64_encoding);
+  if (counts_encoding) {
+    std::vector<std::uint16_t> counts;
+    std::uint32_t total = 0;
+    for (Eigen::Index i = 0; i < d.pssd.rows(); ++i) {
+      histogram_counts(&d.pssd(i, 0), bins, total, counts);
+      w.u16(static_cast<std::uint16_t>(total));
+      for (std::uint16_t c : counts) w.u16(c);
+      for (int c = bins + 2; c < bins + 4; ++c) {
+        const double v = std::min(std::max(d.pssd(i, c), 0.0), 1.0);
+        w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
+      }
+    }
+  } else {
+    w.f64s(d.pssd.data(), r * cols);
+  }
+  const std::vector<std::uint32_t> distances = quantized_upper_triangle(d.reference_geodesics);
+  for (std::size_t i = 0; i < distances.size(); i += 2)  // two 12-bit values in three bytes, the first low
+    w.u24(distances[i] | (i + 1 < distances.size() ? distances[i + 1] << 12 : 0u));
+  w.u32(static_cast<std::uint32_t>(d.samples.size()));
+  w.u32(static_cast<std::uint32_t>(std::min<std::size_t>(d.anchors, 0xFFFFFFFFu)));
+  w.u32(static_cast<std::uint32_t>(std::min<std::size_t>(d.critical_points, 0xFFFFFFFFu)));
+  for (std::size_t i = 0; i < r; ++i)
+    for (double c : d.samples[i]) w.f32(static_cast<float>(c));
+  w.f64(d.g_max);
+  w.f64(d.area);
+  w.u32(static_cast<std::uint32_t>(d.eigenvalues.size()));
+  w.f64s(d.eigenvalues.data(), d.eigenvalues.size());
+  for (std::size_t i : d.fiedler.order) w.u16(static_cast<std::uint16_t>(i));
+  w.f64(d.fiedler.algebraic_connectivity);
+  w.f64(std::isfinite(d.fiedler.fiedler_gap) ? d.fiedler.fiedler_gap : -1.0);  // -1: undefined (r <= 2)
+}
 
-  // Over the whole file but the checksum, so that the offsets in messages are the file's.
-  Byte_reader r(path, data.data(), data.size() - 4);
-  r.u32();  // magic
-  r.u32();  // version
-  Shape_descriptor d;
-  d.name = r.text();
-  read_parameters(r, version, d.parameters);
+/// Every PSSD component and every distance divided by its maximum lies in [0, 1] by
+/// construction; a larger value, even finite, overflows the matching's sums of differences.
+double unit_interval(Byte_reader& r, double v, const char* what) {
+  if (!(v >= 0 && v <= 1)) r.fail(std::string(what) + " outside [0, 1]");
+  return v;
+}
+
+void read_fiedler_order(Byte_reader& r, Shape_descriptor& d, std::size_t refs, bool wide) {
+  r.need((wide ? 8 : 2) * refs);
+  d.fiedler.order.resize(refs);
+  std::vector<char> seen(refs, 0);
+  for (std::size_t& i : d.fiedler.order) {
+    i = wide ? r.u64() : r.u16();
+    if (i >= refs || seen[i]) r.fail("the Fiedler order is not a permutation");
+    seen[i] = 1;
+  }
+  d.fiedler.algebraic_connectivity = r.f64();
+  const double gap = r.f64();
+  d.fiedler.fiedler_gap = gap < 0 ? std::numeric_limits<double>::infinity() : gap;
+}
+
+void read_full_layout(Byte_reader& r, Shape_descriptor& d) {
   const Descriptor_parameters& p = d.parameters;
   const std::size_t refs = r.count(8, "reference point");
   const std::size_t cols = r.count(8, "descriptor column");
@@ -410,18 +543,11 @@ Shape_descriptor read_descriptor(const std::string& path) {
     r.fail("descriptor size does not match its parameters");
   if (refs > 0 && cols > (std::size_t(1) << 40) / refs) r.fail("impossible descriptor size");
   r.need(8 * (refs * cols + refs * refs));
-  // Every PSSD component and every geodesic divided by g_max lies in [0, 1] by construction; a
-  // larger value, even finite, overflows the matching's sums of differences to infinity.
-  auto unit_interval = [&r](const char* what) {
-    const double v = r.f64();
-    if (!(v >= 0 && v <= 1)) r.fail(std::string(what) + " outside [0, 1]");
-    return v;
-  };
   d.pssd.resize(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(cols));
-  for (std::size_t i = 0; i < refs * cols; ++i) d.pssd.data()[i] = unit_interval("a descriptor value");
+  for (std::size_t i = 0; i < refs * cols; ++i) d.pssd.data()[i] = unit_interval(r, r.f64(), "a descriptor value");
   d.reference_geodesics.resize(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(refs));
   for (std::size_t i = 0; i < refs * refs; ++i)
-    d.reference_geodesics.data()[i] = unit_interval("a normalized reference geodesic distance");
+    d.reference_geodesics.data()[i] = unit_interval(r, r.f64(), "a normalized reference geodesic distance");
   const std::size_t samples = r.count(24, "sample");
   d.anchors = r.u64();
   d.critical_points = r.u64();
@@ -434,17 +560,7 @@ Shape_descriptor read_descriptor(const std::string& path) {
   const std::size_t k = r.count(8, "eigenvalue");
   d.eigenvalues.resize(k);
   for (double& lambda : d.eigenvalues) lambda = r.f64();
-  r.need(8 * refs);
-  d.fiedler.order.resize(refs);
-  std::vector<char> seen(refs, 0);
-  for (std::size_t& i : d.fiedler.order) {
-    i = r.u64();
-    if (i >= refs || seen[i]) r.fail("the Fiedler order is not a permutation");
-    seen[i] = 1;
-  }
-  d.fiedler.algebraic_connectivity = r.f64();
-  const double gap = r.f64();
-  d.fiedler.fiedler_gap = gap < 0 ? std::numeric_limits<double>::infinity() : gap;
+  read_fiedler_order(r, d, refs, true);
   const std::size_t fiedler_size = r.count(8, "Fiedler vector");
   if (fiedler_size != (refs > 1 ? refs : 0)) r.fail("Fiedler vector size");
   d.fiedler.fiedler_vector.resize(static_cast<Eigen::Index>(fiedler_size));
@@ -460,6 +576,142 @@ Shape_descriptor read_descriptor(const std::string& path) {
       if (d.fiedler.feature(static_cast<Eigen::Index>(k2 * cols + c)) !=
           d.pssd(static_cast<Eigen::Index>(d.fiedler.order[k2]), static_cast<Eigen::Index>(c)))
         r.fail("the Fiedler feature does not match the descriptors");
+}
+
+void read_compact_layout(Byte_reader& r, Shape_descriptor& d) {
+  const std::size_t refs = r.count(2, "reference point", false);
+  const std::size_t cols = r.count(1, "descriptor column", false);
+  const int bins = d.parameters.histogram_bins;
+  if (refs == 0 || refs > 65535 || static_cast<long long>(cols) != static_cast<long long>(bins) + 4)
+    r.fail("descriptor size does not match its parameters");
+  const std::uint8_t encoding = r.u8();
+  if (encoding != histogram_counts_encoding && encoding != f64_encoding) r.fail("unknown descriptor encoding");
+  d.pssd.resize(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(cols));
+  if (encoding == histogram_counts_encoding) {
+    r.need(refs * (2 + 2 * cols - 2));
+    for (Eigen::Index i = 0; i < d.pssd.rows(); ++i) {
+      const std::uint32_t total = r.u16();
+      std::uint64_t sum = 0;
+      double* row = &d.pssd(i, 0);
+      for (int b = 0; b < bins; ++b) {
+        const std::uint32_t count = r.u16();
+        sum += count;
+        row[b] = total > 0 ? static_cast<double>(count) / static_cast<double>(total) : 0.0;
+      }
+      if (sum != total) r.fail("histogram counts do not add up to their total");
+      const double b_max = *std::max_element(row, row + bins), b_min = *std::min_element(row, row + bins);
+      row[bins] = b_max;
+      row[bins + 1] = b_max - b_min;
+      for (int c = bins + 2; c < bins + 4; ++c)
+        row[c] = unit_interval(r, r.u24() * internal::descriptor_quantum, "a descriptor value");
+    }
+  } else {
+    r.need(8 * refs * cols);
+    for (std::size_t i = 0; i < refs * cols; ++i) d.pssd.data()[i] = unit_interval(r, r.f64(), "a descriptor value");
+  }
+  const std::size_t pairs = refs * (refs - 1) / 2;
+  r.need(3 * ((pairs + 1) / 2));
+  std::vector<double> upper(pairs);
+  for (std::size_t i = 0; i < pairs; i += 2) {
+    const std::uint32_t two = r.u24();
+    upper[i] = (two & 0xFFFu) / reference_distance_scale;
+    if (i + 1 < pairs) upper[i + 1] = (two >> 12) / reference_distance_scale;
+    else if (two >> 12) r.fail("padding of the reference distances not zero");
+  }
+  d.reference_geodesics = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(refs), static_cast<Eigen::Index>(refs));
+  std::size_t next = 0;
+  for (Eigen::Index i = 0; i < d.reference_geodesics.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < d.reference_geodesics.cols(); ++j)
+      d.reference_geodesics(i, j) = d.reference_geodesics(j, i) = upper[next++];
+  const std::size_t samples = r.u32();
+  d.anchors = r.u32();
+  d.critical_points = r.u32();
+  if (samples < refs || d.anchors > samples) r.fail("inconsistent sample counts");
+  r.need(12 * refs);
+  d.samples.resize(refs);  // the reference points' positions only
+  for (auto& s : d.samples)
+    for (double& c : s) c = r.f32();
+  d.g_max = r.f64();
+  d.area = r.f64();
+  const std::size_t k = r.count(8, "eigenvalue", false);
+  d.eigenvalues.resize(k);
+  for (double& lambda : d.eigenvalues) lambda = r.f64();
+  read_fiedler_order(r, d, refs, false);
+  if (!r.at_end()) r.fail("unexpected data after the descriptor");
+  // The feature is the PSSD rows in the stored order; the Fiedler vector itself is not stored.
+  d.fiedler.block_size = cols;
+  d.fiedler.feature.resize(static_cast<Eigen::Index>(refs * cols));
+  for (std::size_t k2 = 0; k2 < refs; ++k2)
+    for (std::size_t c = 0; c < cols; ++c)
+      d.fiedler.feature(static_cast<Eigen::Index>(k2 * cols + c)) =
+          d.pssd(static_cast<Eigen::Index>(d.fiedler.order[k2]), static_cast<Eigen::Index>(c));
+}
+
+/// The format version in the first 8 bytes of a file of `size` bytes, checked before the
+/// checksum, so that a file of another version is reported as such, not as damaged.
+std::uint32_t checked_isod_version(const std::string& path, const unsigned char* header, std::size_t size) {
+  if (size < 12 || std::memcmp(header, isod_magic, 4) != 0)
+    throw Input_error(path + ": not an isomatch descriptor file (.isod)");
+  Byte_reader reader(path, header + 4, 4);
+  const std::uint32_t version = reader.u32();
+  if (version < 1 || version > isod_format_version)
+    throw Input_error(path + ": descriptor format version " + std::to_string(version) + ", this isomatch reads versions 1 to " +
+                      std::to_string(isod_format_version) + " (extract the descriptor again)");
+  return version;
+}
+
+}  // namespace
+
+const char* isod_version_name(Isod_version version) {
+  return version == Isod_version::compact ? "compact" : "full";
+}
+
+void write_descriptor(const std::string& path, const Shape_descriptor& d, Isod_version version) {
+  if (version != Isod_version::full && version != Isod_version::compact)
+    throw Parameter_error("write_descriptor: .isod layout " + std::to_string(static_cast<std::uint32_t>(version)) +
+                          " does not exist (Isod_version::full or Isod_version::compact)");
+  Byte_writer w;
+  w.bytes(isod_magic, 4);
+  w.u32(static_cast<std::uint32_t>(version));
+  w.text(d.name);
+  write_parameters(w, d.parameters);
+  if (version == Isod_version::full) write_full_layout(w, d);
+  else write_compact_layout(w, d);
+  boost::crc_32_type crc;
+  crc.process_bytes(w.buffer().data(), w.buffer().size());
+  w.u32(crc.checksum());
+  internal::write_file_atomically(
+      path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(w.buffer().data()), w.buffer().size()); },
+      true);
+}
+
+std::uint32_t read_isod_version(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Input_error(path + ": cannot open the descriptor file");
+  unsigned char header[12] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  return checked_isod_version(path, header, static_cast<std::size_t>(in.gcount()));
+}
+
+Shape_descriptor read_descriptor(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Input_error(path + ": cannot open the descriptor file");
+  const std::vector<unsigned char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::uint32_t version = checked_isod_version(path, data.data(), data.size());
+  boost::crc_32_type crc;
+  crc.process_bytes(data.data(), data.size() - 4);
+  Byte_reader tail(path, data.data() + data.size() - 4, 4);
+  if (crc.checksum() != tail.u32()) throw Input_error(path + ": corrupted descriptor file (checksum mismatch)");
+
+  // Over the whole file but the checksum, so that the offsets in messages are the file's.
+  Byte_reader r(path, data.data(), data.size() - 4);
+  r.u32();  // magic
+  r.u32();  // version
+  Shape_descriptor d;
+  d.name = r.text();
+  read_parameters(r, version, d.parameters);
+  if (version == static_cast<std::uint32_t>(Isod_version::compact)) read_compact_layout(r, d);
+  else read_full_layout(r, d);
   return d;
 }
 

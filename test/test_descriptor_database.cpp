@@ -118,7 +118,7 @@ BOOST_AUTO_TEST_CASE(create_writes_a_manifest_that_open_reads) {
   BOOST_TEST((created.parameters() == p));
   const std::string manifest = read_bytes((fs::path(db_path) / Descriptor_database::manifest_name).string());
   BOOST_TEST(manifest.find("\nformat 1\n") != std::string::npos);
-  BOOST_TEST(manifest.find("\nisod_format " + std::to_string(isod_format_version) + "\n") != std::string::npos);
+  BOOST_TEST(manifest.find("\nisod_format " + std::to_string(static_cast<std::uint32_t>(Isod_version::full)) + "\n") != std::string::npos);
   BOOST_TEST(manifest.find("\nparameters " + p.to_string() + "\n") != std::string::npos);
   BOOST_TEST((Descriptor_database::open(db_path).parameters() == p));
   BOOST_TEST(Descriptor_database::open(db_path).names().empty());
@@ -217,6 +217,35 @@ BOOST_AUTO_TEST_CASE(load_refuses_a_file_of_another_shape_or_other_parameters) {
   write_descriptor(db.path("torus_thick"), other);
   BOOST_CHECK_THROW(db.load("torus_thick"), Input_error);
   BOOST_CHECK_THROW(db.load_all(), Input_error);
+}
+
+BOOST_AUTO_TEST_CASE(a_compact_database_writes_compact_files_and_matches_as_a_full_one) {
+  Temporary_folder folder("compact");
+  const Descriptor_parameters p = small_parameters();
+  const Descriptor_database full = Descriptor_database::create(folder / "full", p);
+  const Descriptor_database compact = Descriptor_database::create(folder / "compact", p, Isod_version::compact);
+  BOOST_TEST((compact.isod_version() == Isod_version::compact));
+  const std::string manifest = read_bytes((fs::path(compact.folder()) / Descriptor_database::manifest_name).string());
+  BOOST_TEST(manifest.find("\nisod_format 3\n") != std::string::npos);
+  BOOST_TEST((Descriptor_database::open(compact.folder()).isod_version() == Isod_version::compact));
+  for (const Shape_descriptor& d : shapes()) {
+    full.add(d);
+    compact.add(d);
+    BOOST_TEST(read_isod_version(compact.path(d.name)) == 3u);
+    BOOST_TEST(fs::file_size(compact.path(d.name)) < fs::file_size(full.path(d.name)));
+  }
+  // BGM and ShapeDNA read the same values from both layouts: the same matrices, bit for bit.
+  const std::vector<Shape_descriptor> a = full.load_all(), b = compact.load_all();
+  for (const Matching_method method : {Matching_method::bipartite, Matching_method::shape_dna})
+    BOOST_TEST((dissimilarity_matrix(a, method) == dissimilarity_matrix(b, method)));
+  // The layout is the database's: another one is refused when creating, loading and merging.
+  BOOST_CHECK_THROW(Descriptor_database::create(compact.folder(), p), Parameter_error);
+  BOOST_CHECK_THROW(Descriptor_database::create(full.folder(), p, Isod_version::compact), Parameter_error);
+  fs::copy_file(full.path(a[0].name), compact.path(a[0].name), fs::copy_options::overwrite_existing);
+  BOOST_CHECK_EXCEPTION(compact.load(a[0].name), Input_error,
+                        [&](const Input_error& e) { return message_contains(e, compact.path(a[0].name)); });
+  BOOST_CHECK_THROW(merge_descriptor_databases({full.folder(), compact.folder()}, folder / "merged"), Parameter_error);
+  BOOST_TEST(!fs::exists(folder / "merged"));
 }
 
 BOOST_AUTO_TEST_CASE(up_to_date_detection) {

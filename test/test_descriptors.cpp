@@ -2,6 +2,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <isomatch/descriptors.h>
+#include <isomatch/internal/l1_kernels.h>
 #include <isomatch/internal/mesh_topology.h>
 #include <isomatch/matching.h>
 #include <isomatch/sampling.h>
@@ -99,6 +100,39 @@ void require_identical(const Shape_descriptor& a, const Shape_descriptor& b) {
   BOOST_TEST((a.fiedler.fiedler_vector == b.fiedler.fiedler_vector));
   BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
   BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
+}
+
+/// What a compact `.isod` file keeps of `a` (doc/isod_format.md): everything matching reads, the
+/// histograms exactly, the rest to its stated precision.
+void require_matching_content(const Shape_descriptor& a, const Shape_descriptor& b) {
+  BOOST_TEST(a.name == b.name);
+  BOOST_TEST((a.parameters == b.parameters));
+  const Eigen::Index r = a.pssd.rows(), bins = a.parameters.histogram_bins;
+  BOOST_REQUIRE(b.pssd.rows() == r);
+  BOOST_REQUIRE(b.pssd.cols() == a.pssd.cols());
+  BOOST_TEST((a.pssd.leftCols(bins + 2) == b.pssd.leftCols(bins + 2)));  // histograms, b_max, b_max - b_min
+  for (Eigen::Index i = 0; i < r; ++i)
+    for (Eigen::Index c = bins + 2; c < bins + 4; ++c)
+      BOOST_TEST(std::nearbyint(a.pssd(i, c) / internal::descriptor_quantum) * internal::descriptor_quantum == b.pssd(i, c));
+  BOOST_TEST(max_abs_difference(a.reference_geodesics, b.reference_geodesics) <= 0.5 / 4095 + 1e-15);
+  BOOST_TEST((b.reference_geodesics.diagonal().array() == 0).all());
+  BOOST_TEST((b.reference_geodesics == b.reference_geodesics.transpose()));
+  BOOST_REQUIRE(b.samples.size() == static_cast<std::size_t>(r));
+  for (Eigen::Index i = 0; i < r; ++i)
+    for (int c = 0; c < 3; ++c) BOOST_TEST(b.samples[i][c] == static_cast<double>(static_cast<float>(a.samples[i][c])));
+  BOOST_TEST(a.anchors == b.anchors);
+  BOOST_TEST(a.critical_points == b.critical_points);
+  BOOST_TEST(a.g_max == b.g_max);
+  BOOST_TEST(a.area == b.area);
+  BOOST_TEST(a.eigenvalues == b.eigenvalues, boost::test_tools::per_element());
+  BOOST_TEST(a.fiedler.order == b.fiedler.order, boost::test_tools::per_element());
+  BOOST_TEST(a.fiedler.block_size == b.fiedler.block_size);
+  BOOST_TEST(b.fiedler.fiedler_vector.size() == 0);
+  BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
+  BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
+  for (Eigen::Index k = 0; k < r; ++k)
+    BOOST_TEST((b.fiedler.feature.segment(k * b.pssd.cols(), b.pssd.cols()).transpose() ==
+                b.pssd.row(static_cast<Eigen::Index>(b.fiedler.order[static_cast<std::size_t>(k)]))));
 }
 
 /// read_descriptor must throw Input_error naming the file and saying `problem`.
@@ -580,7 +614,8 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
                                     24 * s + 16 + 8 + 8 * k + 8 * r + 16 + 8 + 8 * (r > 1 ? r : 0) + 8 * r * c + 4;
   BOOST_TEST(bytes.size() == expected_size);
   BOOST_TEST(bytes.substr(0, 4) == "ISOD");
-  BOOST_TEST(static_cast<unsigned char>(bytes[4]) == isod_format_version);
+  BOOST_TEST(static_cast<unsigned char>(bytes[4]) == static_cast<unsigned>(Isod_version::full));
+  BOOST_TEST(read_isod_version(path) == static_cast<std::uint32_t>(Isod_version::full));
   BOOST_TEST((bytes[5] == 0 && bytes[6] == 0 && bytes[7] == 0));
   BOOST_TEST(static_cast<unsigned char>(bytes[8]) == d.name.size());
   BOOST_TEST(bytes.substr(12, d.name.size()) == d.name);
@@ -636,8 +671,74 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_with_one_and_two_reference_points) {
       const Shape_descriptor back = read_descriptor(path);
       require_identical(d, back);
       BOOST_TEST(static_cast<std::size_t>(back.fiedler.fiedler_vector.size()) == (r > 1 ? r : 0u));
+      write_descriptor(path, d, Isod_version::compact);
+      require_matching_content(d, read_descriptor(path));
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(compact_isod_files_are_small_and_keep_what_matching_reads) {
+  Temporary_folder folder("descriptors");
+  const Shape_descriptor& d = synthetic_shape().descriptor;
+  const std::string path = folder.file("synthetic.isod");
+  write_descriptor(path, d, Isod_version::compact);
+  const std::string bytes = read_bytes(path);
+  BOOST_TEST(static_cast<unsigned char>(bytes[4]) == 3);
+  BOOST_TEST(read_isod_version(path) == 3u);
+  const std::size_t r = d.number_of_references(), bins = static_cast<std::size_t>(d.parameters.histogram_bins);
+  const std::size_t k = d.eigenvalues.size(), pairs = r * (r - 1) / 2;
+  // The size of doc/isod_format.md, compact layout (histograms stored as counts).
+  const std::size_t header = 4 + 4 + 4 + d.name.size() + 85;
+  const std::size_t expected_size =
+      header + 8 + 1 + r * (2 + 2 * bins + 6) + 3 * ((pairs + 1) / 2) + 12 + 12 * r + 16 + 4 + 8 * k + 2 * r + 16 + 4;
+  BOOST_TEST(bytes.size() == expected_size);
+  write_descriptor(folder.file("full.isod"), d);
+  BOOST_TEST_MESSAGE("compact: " << bytes.size() << " bytes for r = " << r << ", full: "
+                                 << read_bytes(folder.file("full.isod")).size());
+  const Shape_descriptor back = read_descriptor(path);
+  require_matching_content(d, back);
+  // Matching reads the same values: BGM bit for bit.
+  Descriptor_matrix other(d.pssd.rows(), d.pssd.cols());
+  for (Eigen::Index i = 0; i < other.rows(); ++i) other.row(i) = 0.9 * d.pssd.row((i + 1) % other.rows());
+  BOOST_TEST(bipartite_matching_dissimilarity(d.pssd, other).dissimilarity ==
+             bipartite_matching_dissimilarity(back.pssd, other).dissimilarity);
+  // Writing what was read keeps everything matching reads; a full file cannot be made from it.
+  write_descriptor(folder.file("again.isod"), back, Isod_version::compact);
+  const Shape_descriptor again = read_descriptor(folder.file("again.isod"));
+  BOOST_TEST((again.pssd == back.pssd));
+  BOOST_TEST((again.reference_geodesics == back.reference_geodesics));
+  BOOST_TEST((again.samples == back.samples));
+  BOOST_TEST((again.fiedler.feature == back.fiedler.feature));
+  BOOST_CHECK_THROW(write_descriptor(folder.file("full_again.isod"), back), Parameter_error);
+  BOOST_TEST(!fs::exists(folder.file("full_again.isod")));
+
+  // A PSSD that is not made of histogram counts is stored in full (f64), exactly.
+  Shape_descriptor odd = d;
+  odd.pssd(0, 0) = std::nextafter(odd.pssd(0, 0), 1.0);
+  odd.pssd(0, bins) = odd.pssd.row(0).head(bins).maxCoeff();
+  odd.pssd(0, bins + 1) = odd.pssd(0, bins) - odd.pssd.row(0).head(bins).minCoeff();
+  write_descriptor(path, odd, Isod_version::compact);
+  BOOST_TEST((read_descriptor(path).pssd == odd.pssd));
+  BOOST_TEST(read_bytes(path).size() == expected_size - r * (2 + 2 * bins + 6) + 8 * r * (bins + 4));
+
+  // Damage behind a valid checksum is still found.
+  const std::size_t pssd_offset = header + 8;
+  std::string encoding = bytes;
+  encoding[pssd_offset] = 7;
+  write_bytes(folder.file("encoding.isod"), with_valid_checksum(encoding));
+  expect_read_error(folder.file("encoding.isod"), "unknown descriptor encoding");
+  std::string total = bytes;
+  total[pssd_offset + 1] = static_cast<char>(total[pssd_offset + 1] + 1);
+  write_bytes(folder.file("total.isod"), with_valid_checksum(total));
+  expect_read_error(folder.file("total.isod"), "histogram counts do not add up to their total");
+  std::string refs = bytes;
+  refs[header] = 0;
+  refs[header + 1] = 0;
+  write_bytes(folder.file("refs.isod"), with_valid_checksum(refs));
+  expect_read_error(folder.file("refs.isod"), "descriptor size does not match its parameters");
+  write_bytes(folder.file("cut.isod"), with_valid_checksum(bytes.substr(0, bytes.size() - 4 - 20)));
+  expect_read_error(folder.file("cut.isod"), "truncated");
+  BOOST_CHECK_THROW(write_descriptor(path, d, static_cast<Isod_version>(1)), Parameter_error);
 }
 
 BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
@@ -657,12 +758,12 @@ BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
   expect_read_error(folder.file("flipped.isod"), "checksum mismatch");
   // The version is checked before the checksum: an old reader names the version, not damage.
   std::string version = bytes;
-  version[4] = 3;
+  version[4] = 4;
   write_bytes(folder.file("version.isod"), version);
-  expect_read_error(folder.file("version.isod"), "descriptor format version 3, this isomatch reads versions 1 to 2");
+  expect_read_error(folder.file("version.isod"), "descriptor format version 4, this isomatch reads versions 1 to 3");
   version[4] = 0;
   write_bytes(folder.file("version0.isod"), version);
-  expect_read_error(folder.file("version0.isod"), "descriptor format version 0, this isomatch reads versions 1 to 2");
+  expect_read_error(folder.file("version0.isod"), "descriptor format version 0, this isomatch reads versions 1 to 3");
   write_bytes(folder.file("text.isod"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expect_read_error(folder.file("text.isod"), "not an isomatch descriptor file");
   write_bytes(folder.file("magic_only.isod"), "ISOD");

@@ -330,6 +330,38 @@ BOOST_AUTO_TEST_CASE(merge_refuses_other_parameters_and_conflicting_descriptors)
 // match
 // ---------------------------------------------------------------------------------------------
 
+BOOST_AUTO_TEST_CASE(a_compact_database_ranks_as_the_full_one) {
+  const Workspace& w = workspace();
+  const std::string full = shared_database(), folder = w.folder("compact"), db = folder + "/db";
+  std::string inputs;
+  for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"})
+    inputs += " " + quoted(w.mesh(name));
+  BOOST_TEST_REQUIRE(w.run("index" + inputs + " -o " + quoted(db) + small_options + " --compact --jobs 2").code == 0);
+  BOOST_TEST(read_bytes(db + "/isomatch_database.txt").find("\nisod_format 3\n") != std::string::npos);
+  for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"}) {
+    BOOST_TEST(read_isod_version(db + "/" + name + ".isod") == 3u);
+    BOOST_TEST(fs::file_size(db + "/" + name + ".isod") < fs::file_size(full + "/" + name + ".isod"));
+  }
+  // describe --compact writes the file index --compact writes.
+  BOOST_TEST(w.run("describe " + quoted(w.mesh("torus")) + " -o " + quoted(folder + "/torus.isod") + small_options +
+                   " --compact").code == 0);
+  BOOST_TEST(read_bytes(folder + "/torus.isod") == read_bytes(db + "/torus.isod"));
+  // BGM, ShapeDNA and combined: the full database's matrices, to the last digit.
+  for (const char* method : {"bgm", "shapedna", "combined"}) {
+    BOOST_TEST_CONTEXT(method) {
+      const std::string a = folder + "/full_" + method + ".csv", b = folder + "/compact_" + method + ".csv";
+      BOOST_TEST(w.run("distances " + quoted(full) + " --method " + method + " -o " + quoted(a)).code == 0);
+      BOOST_TEST(w.run("distances " + quoted(db) + " --method " + method + " -o " + quoted(b)).code == 0);
+      BOOST_TEST(read_bytes(a) == read_bytes(b));
+    }
+  }
+  // A database keeps its layout: indexing into it with the other one is refused, nothing written.
+  const Result mixed = w.run("index " + quoted(w.mesh("sphere")) + " -o " + quoted(db) + small_options);
+  BOOST_TEST(mixed.code != 0);
+  BOOST_TEST(mixed.err.find("compact") != std::string::npos);
+  BOOST_TEST(read_isod_version(db + "/sphere.isod") == 3u);
+}
+
 BOOST_AUTO_TEST_CASE(match_json_and_correspondence) {
   const Workspace& w = workspace();
   const std::string db = shared_database(), folder = w.folder("match");

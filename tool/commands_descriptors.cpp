@@ -165,7 +165,7 @@ int run_geodesic(int argc, char** argv) {
 }
 
 int run_describe(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "all-components", "strict"}, with_descriptor_options({"o"}));
+  Arguments args(argc, argv, 1, {"json", "all-components", "strict", "compact"}, with_descriptor_options({"o"}));
   args.expect_positional(1, 1, "one mesh file");
   if (!args.has("o")) throw Usage_error("-o FILE.isod is required");
   const Descriptor_parameters p = descriptor_parameters(args);
@@ -178,7 +178,7 @@ int run_describe(int argc, char** argv) {
     return describe_shape(mesh, p);
   });
   descriptor.name = mesh_name_from_path(path);
-  write_descriptor(args.value("o"), descriptor);
+  write_descriptor(args.value("o"), descriptor, args.flag("compact") ? Isod_version::compact : Isod_version::full);
   const double total = std::chrono::duration<double>(Clock::now() - start).count();
   const Stage_timings& t = descriptor.timings;
   if (args.flag("json")) {

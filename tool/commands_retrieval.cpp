@@ -201,7 +201,7 @@ std::string percent(double fraction) {
 }  // namespace
 
 int run_index(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "strict"}, with_descriptor_options({"o", "jobs", "shard"}));
+  Arguments args(argc, argv, 1, {"json", "strict", "compact"}, with_descriptor_options({"o", "jobs", "shard"}));
   if (args.positional().empty()) throw Usage_error("expected mesh files, folders or @lists of meshes");
   if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
   const Clock::time_point start = Clock::now();
@@ -228,7 +228,8 @@ int run_index(int argc, char** argv) {
   if (shard.count > 1)
     std::cerr << "shard " << shard.index << "/" << shard.count << ": " << paths.size() << " of " << all_paths.size()
               << " meshes\n";
-  const Descriptor_database database = Descriptor_database::create(args.value("o"), parameters);
+  const Descriptor_database database = Descriptor_database::create(
+      args.value("o"), parameters, args.flag("compact") ? Isod_version::compact : Isod_version::full);
 
   // Resume: keep the descriptors written by an earlier run, unless their mesh changed since.
   std::vector<std::size_t> todo;

@@ -22,15 +22,16 @@ const Command commands[] = {
      "geodesic MESH --from V [--to V ...] [-o FILE] [eSIG options: --esig-*, --random-seed] [--json]: eSIG "
      "geodesic distances from mesh vertex V"},
     {"describe", isomatch::tool::run_describe,
-     "describe MESH -o FILE.isod [--strict] [descriptor options] [--json]: extract the shape descriptor"},
+     "describe MESH -o FILE.isod [--compact] [--strict] [descriptor options] [--json]: extract the shape descriptor; --compact writes the compact .isod layout (what "
+     "matching reads, about 14 kB instead of 130 kB at r = 100; doc/isod_format.md)"},
     {"export", isomatch::tool::run_export,
      "export MESH -o OUT.ply [--colour voronoi|eigenfunction|critical] [descriptor options]: PLY of every stage for "
      "MeshLab/ParaView, samples in OUT_samples.ply"},
     {"index", isomatch::tool::run_index,
-     "index MESH|FOLDER|@LIST... -o DB_DIR [--jobs N] [--shard I/N] [descriptor options] [--json]: describe many "
+     "index MESH|FOLDER|@LIST... -o DB_DIR [--compact] [--jobs N] [--shard I/N] [descriptor options] [--json]: describe many "
      "meshes in parallel into a database (resumes: up-to-date descriptors are kept; failing meshes are listed, exit "
      "code 1); --shard I/N describes only the meshes at positions I, I+N, I+2N, ... (0-based) of the input list, I in "
-     "0..N-1"},
+     "0..N-1; --compact makes a database of compact .isod files (as describe --compact)"},
     {"merge", isomatch::tool::run_merge,
      "merge DB_DIR... -o DB_DIR [--json]: one database from several made with the same parameters (shards of "
      "index --shard), files copied byte for byte; refuses other parameters or different descriptors of one name"},

@@ -37,10 +37,11 @@ namespace isomatch {
 /// \code
 /// # isomatch descriptor database ...
 /// format 1
-/// isod_format 1
+/// isod_format 2
 /// parameters number_of_eigenfunctions=5 lumped_mass=0 ... number_of_reference_points=100
 /// \endcode
-/// Other files in the folder are ignored. Every file is written atomically
+/// `isod_format` is the Isod_version of every `.isod` file of the database: 2 (full) or 3
+/// (compact, for large collections). Other files in the folder are ignored. Every file is written atomically
 /// (internal::write_file_atomically), so an interrupted run leaves complete descriptors only,
 /// and a later run can resume (contains_up_to_date()).
 ///
@@ -57,7 +58,7 @@ class Descriptor_database {
   /// @param folder the database folder
   /// @return the database, its parameters read from the manifest
   /// @throws Input_error naming the folder if it or its manifest is missing, the manifest is of
-  ///         another format version or `.isod` version, or its parameters line is not the
+  ///         another format version or `.isod` version (2 and 3 are read), or its parameters line is not the
   ///         to_string() of a Descriptor_parameters (e.g. written by another isomatch version)
   static Descriptor_database open(const std::string& folder);
 
@@ -65,18 +66,22 @@ class Descriptor_database {
   /// parents as needed, then the manifest).
   /// @param folder the database folder; it may exist (empty or holding other files than .isod)
   /// @param parameters the settings of the descriptors it will hold
+  /// @param isod_version the layout its `.isod` files are written in
   /// @return the database
   /// @throws Parameter_error naming both settings if the folder holds a database made with
-  ///         other parameters
+  ///         other parameters or another Isod_version
   /// @throws Input_error if the folder cannot be created or written, is a file, holds `.isod`
   ///         files but no manifest (a folder that is not a database is never adopted), or its
   ///         manifest cannot be read (see open())
-  static Descriptor_database create(const std::string& folder, const Descriptor_parameters& parameters);
+  static Descriptor_database create(const std::string& folder, const Descriptor_parameters& parameters,
+                                    Isod_version isod_version = Isod_version::full);
 
   /// The folder, as given to open()/create().
   const std::string& folder() const { return m_folder; }
   /// The settings of every descriptor of the database.
   const Descriptor_parameters& parameters() const { return m_parameters; }
+  /// The layout of every `.isod` file of the database.
+  Isod_version isod_version() const { return m_isod_version; }
 
   /// Names of the shapes whose `.isod` file is in the folder, sorted (byte order).
   std::vector<std::string> names() const;
@@ -87,14 +92,15 @@ class Descriptor_database {
 
   /// Reads the descriptor of `name`.
   /// @throws Input_error if the file is missing or corrupted (see read_descriptor()), holds
-  ///         another shape's name, or was made with other parameters than the manifest's
+  ///         another shape's name, was made with other parameters than the manifest's, or is
+  ///         of another Isod_version
   Shape_descriptor load(const std::string& name) const;
   /// Reads every descriptor, in the order of names().
   /// @throws Input_error as load()
   std::vector<Shape_descriptor> load_all() const;
 
-  /// Writes `descriptor` as `<folder>/<descriptor.name>.isod`, atomically, replacing an existing
-  /// file of that name.
+  /// Writes `descriptor` as `<folder>/<descriptor.name>.isod` in the database's Isod_version,
+  /// atomically, replacing an existing file of that name.
   /// @throws Parameter_error naming both settings if descriptor.parameters differ from the
   ///         database's
   /// @throws Input_error if the name is not a valid shape name (see is_valid_name()) or the
@@ -113,11 +119,12 @@ class Descriptor_database {
   static bool is_valid_name(const std::string& name);
 
  private:
-  Descriptor_database(std::string folder, Descriptor_parameters parameters)
-      : m_folder(std::move(folder)), m_parameters(parameters) {}
+  Descriptor_database(std::string folder, Descriptor_parameters parameters, Isod_version isod_version)
+      : m_folder(std::move(folder)), m_parameters(parameters), m_isod_version(isod_version) {}
 
   std::string m_folder;
   Descriptor_parameters m_parameters;
+  Isod_version m_isod_version;
 };
 
 /// What merge_descriptor_databases() did.

@@ -44,7 +44,8 @@ struct Shape_descriptor {
   /// parameter `distance` chooses), divided by the largest such distance among Q (g_max for
   /// geodesic ones).
   Eigen::MatrixXd reference_geodesics;
-  /// Positions of all samples Q in sampling order; the first `anchors` are the anchors.
+  /// Positions of all samples Q in sampling order; the first `anchors` are the anchors. Read
+  /// from a compact `.isod` file: the positions of the r reference points only (float32).
   std::vector<std::array<double, 3>> samples;
   std::size_t anchors = 0;
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
@@ -53,7 +54,8 @@ struct Shape_descriptor {
   /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues, and
   /// distance_eigenfunctions for a spectral distance) (fewer on a mesh with fewer vertices)
   std::vector<double> eigenvalues;
-  Fiedler_feature fiedler;                 ///< FV feature, computed once here
+  /// FV feature, computed once here (read from a compact `.isod` file: without its Fiedler vector)
+  Fiedler_feature fiedler;
   Stage_timings timings;
 
   std::size_t number_of_references() const { return static_cast<std::size_t>(pssd.rows()); }
@@ -152,18 +154,45 @@ Shape_descriptor describe_shape(const TriangleMesh& mesh, const NamedParameters&
   return describe_shape(mesh, descriptor_parameters(np), np, analysis);
 }
 
+/// The two layouts write_descriptor() writes (doc/isod_format.md); the value is the `.isod`
+/// format version of the file.
+enum class Isod_version : std::uint32_t {
+  /// Everything describe_shape() returned, exactly (about 130 kB at r = 100, B = 20).
+  full = 2,
+  /// What matching reads, compactly (about 14 kB at r = 100, B = 20, k = 21): the PSSDs bit for
+  /// bit except their last two columns, rounded to multiples of 2^-20 as BGM rounds them, the
+  /// reference distances to 12 bits, the reference points' positions in float32; not the other
+  /// samples' positions and not the Fiedler vector. BGM, FV and ShapeDNA read the same values
+  /// from it as from a full file, except for these two columns in FV.
+  compact = 3
+};
+
+/// "full" or "compact": the name of the layout in the CLI (`--compact`), JSON and Python.
+const char* isod_version_name(Isod_version version);
+
 /// Writes a descriptor as a `.isod` file (binary, little-endian, versioned, CRC-32 checked;
 /// see doc/isod_format.md), atomically: a reader never sees a partial file.
-void write_descriptor(const std::string& path, const Shape_descriptor& descriptor);
+/// @throws Parameter_error if `version` is Isod_version::full and the descriptor was read from
+///         a compact file (it lacks the samples and the Fiedler vector), or if it is
+///         Isod_version::compact and the descriptor has more than 65535 reference points;
+///         Input_error if the file cannot be written
+void write_descriptor(const std::string& path, const Shape_descriptor& descriptor,
+                      Isod_version version = Isod_version::full);
 
-/// Reads a `.isod` file. Throws Input_error naming the file if it is missing, truncated,
-/// corrupted (checksum), of another format version, or holds inconsistent sizes, non-finite
-/// values, or PSSD values or normalized reference geodesic distances outside [0, 1].
+/// Reads a `.isod` file of any version up to isod_format_version. Throws Input_error naming
+/// the file if it is missing, truncated, corrupted (checksum), of another format version, or
+/// holds inconsistent sizes, non-finite values, or PSSD values or normalized reference geodesic
+/// distances outside [0, 1].
 Shape_descriptor read_descriptor(const std::string& path);
 
-/// Format version written by write_descriptor(); read_descriptor() reads it and every older one.
-/// Version 2 added the parameters distance, diffusion_time and distance_eigenfunctions.
-constexpr std::uint32_t isod_format_version = 2;
+/// The `.isod` format version of a file (its bytes 4 to 7), without reading the rest.
+/// @throws Input_error naming the file if it cannot be read or is not a `.isod` file
+std::uint32_t read_isod_version(const std::string& path);
+
+/// The newest `.isod` format version; read_descriptor() reads it and every older one.
+/// Version 2 added the parameters distance, diffusion_time and distance_eigenfunctions;
+/// version 3 is the compact layout of the same content (Isod_version::compact).
+constexpr std::uint32_t isod_format_version = 3;
 
 /// The parameter fields of a version 1 file: the first entries of the parameter list.
 constexpr std::size_t isod_version_1_parameters = 14;

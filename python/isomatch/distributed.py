@@ -117,7 +117,7 @@ class _Progress:
         self.stream.flush()
 
 
-def index(paths, database_dir, client=None, *, progress=sys.stderr, **parameters):
+def index(paths, database_dir, client=None, *, progress=sys.stderr, compact=False, **parameters):
     """Describes meshes into a descriptor database on a Dask cluster, one task per mesh.
 
     paths: mesh files and folders (every mesh file directly inside, sorted by name), as for
@@ -125,7 +125,8 @@ def index(paths, database_dir, client=None, *, progress=sys.stderr, **parameters
     descriptor keywords of isomatch.describe) or opened (ParameterError if it holds descriptors
     made with other parameters); client: a dask.distributed Client (default: a LocalCluster of one
     single-threaded worker process per core, closed at the end); progress: where the progress goes
-    (None for silence).
+    (None for silence); compact: a database of compact .isod files, as `isomatch index --compact`
+    (the workers write the layout the database's manifest names).
 
     Returns an IndexResult. Meshes that fail are listed in result.failed as (file, message) and
     do not stop the run; rerunning skips the descriptors that are up to date.
@@ -142,7 +143,7 @@ def index(paths, database_dir, client=None, *, progress=sys.stderr, **parameters
                              "(a shape is named by its file stem; rename one)")
         names[name] = path
     database_dir = os.fspath(database_dir)
-    database = _isomatch.Database(database_dir, **parameters)  # the manifest, before any task
+    database = _isomatch.Database(database_dir, compact=compact, **parameters)  # the manifest, before any task
     todo = [(path, name) for name, path in names.items() if not database.contains_up_to_date(name, path)]
     result = IndexResult(kept=len(names) - len(todo))
 

@@ -216,6 +216,36 @@ def test_spectral_distance_descriptors_equal_the_tool(meshes, tool, tmp_path):
         isomatch.describe(mesh, distance="euclidean")
 
 
+def test_compact_descriptors_equal_the_tool_and_match_the_same(meshes, tool, tmp_path):
+    # save(compact=True) writes what `describe --compact` writes; a compact Database takes the
+    # compact layout and its BGM and ShapeDNA dissimilarities are those of a full one.
+    mesh = isomatch.read_mesh(meshes["torus_bumpy"])
+    d = isomatch.describe(mesh, **SMALL)
+    d.save(tmp_path / "python.isod", compact=True)
+    tool("describe", meshes["torus_bumpy"], "-o", tmp_path / "tool.isod", *SMALL_OPTIONS, "--compact")
+    assert (tmp_path / "python.isod").read_bytes() == (tmp_path / "tool.isod").read_bytes()
+    d.save(tmp_path / "full.isod")
+    assert (tmp_path / "python.isod").stat().st_size < (tmp_path / "full.isod").stat().st_size
+    back = isomatch.load_descriptor(tmp_path / "python.isod")
+    np.testing.assert_array_equal(back.pssd[:, :-2], d.pssd[:, :-2])
+    assert back.samples.shape == (12, 3)
+    with pytest.raises(isomatch.ParameterError, match="compact"):
+        back.save(tmp_path / "again_full.isod")
+    assert not (tmp_path / "again_full.isod").exists()
+    full, compact = isomatch.Database(tmp_path / "full_db", **SMALL), isomatch.Database(tmp_path / "compact_db",
+                                                                                      compact=True, **SMALL)
+    assert compact.compact and not full.compact
+    for name in ("torus_thin", "torus_bumpy", "torus_wide"):
+        shape = isomatch.read_mesh(meshes[name])
+        full.add(shape)
+        compact.add(shape)
+    assert isomatch.Database(tmp_path / "compact_db").compact
+    for method in ("bgm", "shapedna", "combined"):
+        np.testing.assert_array_equal(compact.distances(method), full.distances(method))
+    with pytest.raises(isomatch.ParameterError, match="compact"):
+        isomatch.Database(tmp_path / "full_db", compact=True)
+
+
 def test_thread_limit_changes_no_result(meshes):
     mesh = isomatch.read_mesh(meshes["torus_bumpy"])
     assert isomatch.thread_limit() == 0
