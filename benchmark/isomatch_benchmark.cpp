@@ -67,8 +67,11 @@ double median(std::vector<double> v) {
             << "\nusage: isomatch_benchmark [--dataset DIR --classes CSV] [--methods LIST] [--jobs N]\n"
                "                          [--out DIR] [--cache DIR] [--poses N] [--noise X]\n"
                "       isomatch_benchmark --check-determinism [--dataset DIR --classes CSV] [--jobs N]\n"
-               "  LIST: comma-separated among OurBGM,OurFV,Combined,Diffusion,Biharmonic,Reuter06,RuSa08,Osada02,Hamza03\n"
-               "  (default all; Diffusion and Biharmonic: ours over that distance, rows OurBGM/OurFV/Combined <distance>)\n";
+               "  LIST: comma-separated among OurBGM,OurFV,Combined,Diffusion,Biharmonic,Reuter06,RuSa08,Osada02,Hamza03,\n"
+               "        Sun09,Aubry11,Memoli05\n"
+               "  (default all; Diffusion and Biharmonic: ours over that distance, rows OurBGM/OurFV/Combined <distance>;\n"
+               "  Sun09, Aubry11: the HKS and WKS histograms of 100 eigenpairs, rows Sun09 HKS, Aubry11 WKS;\n"
+               "  Memoli05: Gromov-Wasserstein of 100 FPS samples, slow)\n";
   std::exit(2);
 }
 
@@ -323,6 +326,18 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
   for (const auto& [name, unused] : f[0].histogram_sets)
     add(name, [&, name = name](std::size_t i, std::size_t j) {
       return rusa08_dissimilarity(f[i].histogram_sets.at(name), f[j].histogram_sets.at(name));
+    });
+  if (options.families.count("Memoli05"))
+    add("Memoli05", [&](std::size_t i, std::size_t j) {
+      // Farthest-point prefixes of one size: a mesh with fewer samples sets it for its pairs.
+      const Eigen::Index n = std::min(f[i].sample_distances.rows(), f[j].sample_distances.rows());
+      return gromov_wasserstein_distance(f[i].sample_distances.topLeftCorner(n, n),
+                                         f[j].sample_distances.topLeftCorner(n, n))
+          .distance;
+    });
+  for (const auto& [name, unused] : f[0].kernel_signatures)
+    add(name, [&, name = name](std::size_t i, std::size_t j) {
+      return kernel_signature_distance(f[i].kernel_signatures.at(name), f[j].kernel_signatures.at(name));
     });
   for (const auto& [name, unused] : f[0].distributions) {
     const bool hamza = name.rfind("Hamza03", 0) == 0;

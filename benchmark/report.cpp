@@ -45,6 +45,7 @@ constexpr Paper_values paper_values[] = {
     {"Hamza03 OURS", {91.4, 81.3, 81.3, 70.7, 92.2, 92.0, 85.8, 86.9, 76.6, 92.2}},
     {"Hamza03 FPS", {90.7, 82.5, 83.3, 74.3, 88.9, 91.2, 87.1, 88.6, 80.5, 88.9}},
     {"Hamza03 UNIF", {90.4, 79.4, 81.8, 67.8, 88.9, 90.9, 83.9, 87.1, 74.0, 88.9}},
+    {"Memoli05", {56.5, 50.3, 63.8, 34.2, 47.8, 57.3, 52.7, 64.5, 36.7, 47.8}},
 };
 
 // A row of one of the paper's tables: our row name and the label the table prints (Table 1
@@ -57,7 +58,7 @@ struct Paper_row {
 constexpr Paper_row table_1[] = {{"OurBGM 100", "OurBGM 100"},         {"Reuter06", "Reuter06"},
                                  {"OurFV 100", "OurFV 100"},           {"RuSa08 256 FPS", "RuSa08 256"},
                                  {"RuSa08 100 FPS", "RuSa08 100"},     {"Osada02 G2 FPS", "Osada02 G2 FPS"},
-                                 {"Hamza03 FPS", "Hamza03 FPS"}};
+                                 {"Hamza03 FPS", "Hamza03 FPS"},       {"Memoli05", "Memoli05"}};
 
 constexpr Paper_row table_2[] = {
     {"OurBGM 100", "OurBGM 100"},           {"OurFV 100", "OurFV 100"},

@@ -50,8 +50,13 @@ std::set<std::string> required_rows(const std::set<std::string>& families) {
     if (families.count("Hamza03")) rows.insert(std::string("Hamza03 ") + s.name);
   }
   if (families.count("RuSa08")) rows.insert("RuSa08 256 FPS");
+  if (families.count("Sun09")) rows.insert("Sun09 HKS");
+  if (families.count("Aubry11")) rows.insert("Aubry11 WKS");
+  if (families.count("Memoli05")) rows.insert("Memoli05");
   return rows;
 }
+
+bool is_kernel_signature_row(const std::string& name) { return name == "Sun09 HKS" || name == "Aubry11 WKS"; }
 
 // Text format: the header line, then blocks "vector <n> <row name>" + one line of n values, or
 // "matrix <rows> <cols> <row name>" + one line per row; values at full precision.
@@ -65,13 +70,16 @@ void write_features(const std::string& path, const Shape_features& f) {
     };
     if (f.shape_dna.size() > 0) vector("Reuter06", f.shape_dna);
     for (const auto& [name, v] : f.distributions) vector(name, v);
-    for (const auto& [name, m] : f.histogram_sets) {
+    auto matrix = [&](const std::string& name, const Eigen::MatrixXd& m) {
       out << "matrix " << m.rows() << " " << m.cols() << " " << name << "\n";
       for (Eigen::Index i = 0; i < m.rows(); ++i) {
         for (Eigen::Index k = 0; k < m.cols(); ++k) out << (k ? " " : "") << m(i, k);
         out << "\n";
       }
-    }
+    };
+    for (const auto& [name, m] : f.histogram_sets) matrix(name, m);
+    for (const auto& [name, m] : f.kernel_signatures) matrix(name, m);
+    if (f.sample_distances.size() > 0) matrix("Memoli05", f.sample_distances);
   });
 }
 
@@ -99,18 +107,24 @@ bool read_features(const std::string& path, Shape_features& f) {
     in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
     if (kind == "vector" && name == "Reuter06") read.shape_dna = values.col(0);
     else if (kind == "vector") read.distributions[name] = values.col(0);
+    else if (is_kernel_signature_row(name)) read.kernel_signatures[name] = values;
+    else if (name == "Memoli05") read.sample_distances = values;
     else read.histogram_sets[name] = values;
   }
   f.shape_dna = std::move(read.shape_dna);
   f.distributions = std::move(read.distributions);
   f.histogram_sets = std::move(read.histogram_sets);
+  f.kernel_signatures = std::move(read.kernel_signatures);
+  f.sample_distances = std::move(read.sample_distances);
   return true;
 }
 
 bool has_rows(const Shape_features& f, const std::set<std::string>& rows) {
   for (const std::string& row : rows) {
-    const bool present = row == "Reuter06" ? f.shape_dna.size() > 0
-                                           : f.distributions.count(row) || f.histogram_sets.count(row);
+    const bool present = row == "Reuter06"   ? f.shape_dna.size() > 0
+                         : row == "Memoli05" ? f.sample_distances.size() > 0
+                                             : f.distributions.count(row) || f.histogram_sets.count(row) ||
+                                                   f.kernel_signatures.count(row);
     if (!present) return false;
   }
   return true;
@@ -126,7 +140,8 @@ const std::map<std::string, Descriptor_distance>& spectral_families() {
 
 const std::set<std::string>& method_families() {
   static const std::set<std::string> families = {"OurBGM",  "OurFV",   "Combined", "Diffusion", "Biharmonic",
-                                                 "Reuter06", "RuSa08", "Osada02",  "Hamza03"};
+                                                 "Reuter06", "RuSa08", "Osada02",  "Hamza03",   "Sun09",
+                                                 "Aubry11",  "Memoli05"};
   return families;
 }
 
@@ -214,11 +229,30 @@ Shape_features shape_features(const std::string& name, const std::string& mesh_p
     eleven.number_of_eigenfunctions = 11;
     f.shape_dna = shape_dna(internal::laplace_beltrami_spectrum(arrays, eleven));
   }
-  if (families.count("RuSa08") || families.count("Osada02") || families.count("Hamza03"))
+  if (families.count("Sun09") || families.count("Aubry11")) {
+    Spectrum_options many;
+    many.number_of_eigenfunctions = std::min<int>(kernel_signature_eigenpairs, static_cast<int>(arrays.number_of_vertices()));
+    const Spectrum spectrum = internal::laplace_beltrami_spectrum(arrays, many);
+    if (families.count("Sun09"))
+      f.kernel_signatures["Sun09 HKS"] =
+          internal::kernel_signature_histograms(arrays, spectrum, Kernel_signature::heat, Kernel_signature_options());
+    if (families.count("Aubry11"))
+      f.kernel_signatures["Aubry11 WKS"] =
+          internal::kernel_signature_histograms(arrays, spectrum, Kernel_signature::wave, Kernel_signature_options());
+  }
+  if (families.count("RuSa08") || families.count("Osada02") || families.count("Hamza03") ||
+      families.count("Memoli05"))
     for (const Sampling_name& s : samplings) {
+      if (s.strategy != Sampling_strategy::fps && !families.count("RuSa08") && !families.count("Osada02") &&
+          !families.count("Hamza03"))
+        continue;  // Memoli05 alone needs only the FPS samples
       const Eigen::MatrixXd g =
           internal::sample_geodesic_distances(arrays, analysis, s.strategy, baseline_samples, parameters);
       const std::string suffix = s.name;
+      if (families.count("Memoli05") && s.strategy == Sampling_strategy::fps) {
+        const Eigen::Index n = std::min(memoli05_samples, g.rows());
+        f.sample_distances = g.topLeftCorner(n, n) / g.topLeftCorner(n, n).maxCoeff();
+      }
       if (families.count("RuSa08")) {
         f.histogram_sets["RuSa08 100 " + suffix] =
             geodesic_distance_histograms(g.topLeftCorner(std::min<Eigen::Index>(100, g.rows()), std::min<Eigen::Index>(100, g.rows())));

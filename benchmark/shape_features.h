@@ -18,6 +18,15 @@ namespace isomatch_benchmark {
 /// 1024), RuSa08 the first 100 or 256 (every sampling is greedy or a random prefix).
 constexpr std::size_t baseline_samples = 1024;
 
+/// Eigenpairs of the kernel signatures (Sun09 HKS, Aubry11 WKS): the constant one and 99 others,
+/// the order of magnitude both papers and the retrieval contests that compared them used
+/// (a hundred to a few hundred); fixed before any run.
+constexpr int kernel_signature_eigenpairs = 100;
+
+/// Farthest-point samples of Memoli05, the first of the baselines' FPS sampling (the RuSa08 100
+/// size): a Gromov-Wasserstein step costs O(n^3), so n stays at the paper's descriptor size.
+constexpr Eigen::Index memoli05_samples = 100;
+
 /// The method families a run can ask for.
 const std::set<std::string>& method_families();
 
@@ -32,6 +41,9 @@ struct Shape_features {
   Eigen::VectorXd shape_dna;                          ///< Reuter06
   std::map<std::string, isomatch::Descriptor_matrix> histogram_sets;  ///< by row name (RuSa08)
   std::map<std::string, Eigen::VectorXd> distributions;               ///< by row name (Osada02, Hamza03)
+  std::map<std::string, Eigen::MatrixXd> kernel_signatures;           ///< by row name (Sun09 HKS, Aubry11 WKS)
+  /// Memoli05: geodesic distances among the first memoli05_samples FPS samples, over their largest
+  Eigen::MatrixXd sample_distances;
   /// Seconds of our extraction (reading the mesh included) and of the baselines' extra work;
   /// 0 when the features came from the cache.
   double extraction_seconds = 0, baseline_seconds = 0;

@@ -6,6 +6,7 @@
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/shape_generators.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -203,4 +204,165 @@ BOOST_AUTO_TEST_CASE(geodesic_baselines_see_an_isometric_bending_as_nearly_the_s
   BOOST_TEST(g2(flat, rolled) < g2(flat, saddle));
   BOOST_TEST(hamza(flat, rolled) < hamza(flat, saddle));
   BOOST_TEST(rusa(flat, rolled) < rusa(flat, saddle));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sun09 HKS and Aubry11 WKS
+// ---------------------------------------------------------------------------------------------
+
+BOOST_AUTO_TEST_CASE(kernel_signatures_of_a_round_sphere_are_constant_over_the_surface) {
+  // On a round sphere sum_m Y_lm(x)^2 = (2l + 1) / 4 pi at every x, so both signatures are
+  // constant when whole eigenspaces are summed: 36 eigenpairs are l = 0..5, and both
+  // signatures relative to their mean are 1 (log2 = 0, the edge between bins B/2 - 1 and B/2)
+  // up to the discretization.
+  const Mesh sphere = make_icosphere(4);
+  const Spectrum spectrum = laplace_beltrami_spectrum(sphere, parameters::number_of_eigenfunctions(36));
+  for (const Kernel_signature signature : {Kernel_signature::heat, Kernel_signature::wave}) {
+    const Eigen::MatrixXd h = kernel_signature_histograms(sphere, spectrum, signature);
+    BOOST_REQUIRE(h.rows() == 16);
+    BOOST_REQUIRE(h.cols() == 16);
+    for (Eigen::Index t = 0; t < h.rows(); ++t) {
+      BOOST_TEST(std::abs(h.row(t).sum() - 1) < 1e-12);
+      BOOST_TEST(h(t, 7) + h(t, 8) > 0.99, "scale " << t << ": " << h.row(t));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(kernel_signatures_are_invariant_to_scale_and_see_bending_as_the_same_shape) {
+  // A flat strip and the same strip rolled into a half cylinder are isometric (same spectrum,
+  // same eigenfunctions up to the discretization); a torus is another shape.
+  const Mesh flat = make_flat_strip(4.0, 1.0, 80, 20), rolled = make_rolled_strip(4.0, 1.0, 80, 20, 0.9);
+  const Mesh torus = make_torus(1.0, 0.4, 60, 24);
+  auto descriptor = [](const Mesh& mesh, Kernel_signature signature) {
+    return kernel_signature_histograms(mesh, laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(40)),
+                                       signature);
+  };
+  for (const Kernel_signature signature : {Kernel_signature::heat, Kernel_signature::wave}) {
+    BOOST_TEST_CONTEXT((signature == Kernel_signature::heat ? "HKS" : "WKS")) {
+      const Eigen::MatrixXd a = descriptor(flat, signature), b = descriptor(rolled, signature);
+      const Eigen::MatrixXd c = descriptor(torus, signature), big = descriptor(scaled(flat, 7.5), signature);
+      BOOST_TEST(kernel_signature_distance(a, a) == 0.0);
+      BOOST_TEST(kernel_signature_distance(a, big) < 1e-3);
+      BOOST_TEST_MESSAGE("flat-rolled " << kernel_signature_distance(a, b) << ", flat-torus "
+                                        << kernel_signature_distance(a, c));
+      BOOST_TEST(kernel_signature_distance(a, b) < 0.2 * kernel_signature_distance(a, c));
+      BOOST_TEST(kernel_signature_distance(a, c) <= 2.0);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(kernel_signatures_reject_what_they_cannot_use) {
+  const Mesh sphere = make_icosphere(2);
+  const Spectrum two = laplace_beltrami_spectrum(sphere, parameters::number_of_eigenfunctions(2));
+  BOOST_CHECK_THROW(kernel_signature_histograms(sphere, two, Kernel_signature::heat), Parameter_error);
+  const Spectrum spectrum = laplace_beltrami_spectrum(sphere, parameters::number_of_eigenfunctions(10));
+  BOOST_CHECK_THROW(kernel_signature_histograms(make_icosphere(1), spectrum, Kernel_signature::wave), Parameter_error);
+  Kernel_signature_options none;
+  none.bins = 0;
+  BOOST_CHECK_THROW(kernel_signature_histograms(sphere, spectrum, Kernel_signature::heat, none), Parameter_error);
+  BOOST_CHECK_THROW(kernel_signature_distance(Eigen::MatrixXd::Zero(16, 16), Eigen::MatrixXd::Zero(16, 8)),
+                    Parameter_error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Memoli05: Gromov-Wasserstein
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+Eigen::MatrixXd euclidean_distances(const Eigen::MatrixXd& points) {
+  Eigen::MatrixXd d(points.rows(), points.rows());
+  for (Eigen::Index i = 0; i < points.rows(); ++i)
+    for (Eigen::Index j = 0; j < points.rows(); ++j) d(i, j) = (points.row(i) - points.row(j)).norm();
+  return d;
+}
+
+/// Mémoli 2007's first lower bound: GW_2 >= 1/2 W_2 of the eccentricities
+/// s(x) = (mean_k d(x, k)^2)^(1/2), with uniform weights the L2 distance of their sorted values.
+double first_lower_bound(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  auto eccentricities = [](const Eigen::MatrixXd& d) {
+    std::vector<double> s;
+    for (Eigen::Index i = 0; i < d.rows(); ++i) s.push_back(std::sqrt(d.row(i).squaredNorm() / d.cols()));
+    std::sort(s.begin(), s.end());
+    return s;
+  };
+  const std::vector<double> sa = eccentricities(a), sb = eccentricities(b);
+  double sum = 0;
+  for (std::size_t i = 0; i < sa.size(); ++i) sum += (sa[i] - sb[i]) * (sa[i] - sb[i]);
+  return 0.5 * std::sqrt(sum / static_cast<double>(sa.size()));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(gromov_wasserstein_of_two_point_spaces_is_known) {
+  // X = two points at distance s, Y at t: the couplings are [[u, 1/2 - u], [1/2 - u, u]], the
+  // best of them a matching, GW = |s - t| / (2 sqrt 2), below GH = |s - t| / 2.
+  for (const auto& [s, t] : std::vector<std::pair<double, double>>{{1.0, 3.0}, {2.0, 0.5}, {1.0, 1.0}}) {
+    Eigen::MatrixXd a(2, 2), b(2, 2);
+    a << 0, s, s, 0;
+    b << 0, t, t, 0;
+    const Gromov_wasserstein gw = gromov_wasserstein_distance(a, b);
+    BOOST_TEST(std::abs(gw.distance - std::abs(s - t) / (2 * std::sqrt(2.0))) < 1e-12);
+    BOOST_TEST(gw.distance <= std::abs(s - t) / 2 + 1e-15);
+    BOOST_TEST(std::abs(gw.coupling.sum() - 1) < 1e-12);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(gromov_wasserstein_is_zero_for_an_isometric_copy_and_scales) {
+  // 40 random points of the plane against the same points shuffled, rotated and moved.
+  Eigen::MatrixXd points = Eigen::MatrixXd::Zero(40, 2);
+  unsigned state = 12345;
+  for (Eigen::Index i = 0; i < points.size(); ++i) {
+    state = state * 1103515245u + 12345u;
+    points.data()[i] = static_cast<double>(state >> 8) / static_cast<double>(1u << 24);
+  }
+  Eigen::MatrixXd moved(points.rows(), 2);
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    const Eigen::Index k = (7 * i + 3) % points.rows();  // a permutation (7 is prime to 40)
+    moved(i, 0) = 0.6 * points(k, 0) - 0.8 * points(k, 1) + 5;
+    moved(i, 1) = 0.8 * points(k, 0) + 0.6 * points(k, 1) - 2;
+  }
+  const Eigen::MatrixXd a = euclidean_distances(points), b = euclidean_distances(moved);
+  BOOST_TEST(gromov_wasserstein_distance(a, b).distance < 1e-6);
+  // Another point set: positive, at least the first lower bound, and homogeneous of degree 1.
+  Eigen::MatrixXd other = points;
+  other.col(0) *= 3;
+  const Eigen::MatrixXd c = euclidean_distances(other);
+  const double gw = gromov_wasserstein_distance(a, c).distance;
+  BOOST_TEST_MESSAGE("GW " << gw << ", first lower bound " << first_lower_bound(a, c));
+  BOOST_TEST(gw > 0.01);
+  BOOST_TEST(gw >= first_lower_bound(a, c) - 1e-12);
+  BOOST_TEST(std::abs(gromov_wasserstein_distance(2.5 * a, 2.5 * c).distance - 2.5 * gw) < 1e-9 * gw);
+  BOOST_TEST(std::abs(gromov_wasserstein_distance(c, a).distance - gw) < 1e-3 * gw);
+}
+
+BOOST_AUTO_TEST_CASE(gromov_wasserstein_sees_an_isometric_bending_as_nearly_the_same_shape) {
+  // As the other geodesic baselines: a rolled strip nearer to the flat one than a saddle.
+  Descriptor_parameters p;
+  p.esig_surface_points = 3000;
+  auto distances = [&](const Mesh& mesh) {
+    const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
+    Shape_analysis analysis;
+    internal::describe_shape(arrays, p, &analysis);
+    const Eigen::MatrixXd g = internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::fps, 60, p);
+    return Eigen::MatrixXd(g / g.maxCoeff());
+  };
+  const Eigen::MatrixXd flat = distances(make_flat_strip(4.0, 1.0, 80, 20));
+  const Eigen::MatrixXd rolled = distances(make_rolled_strip(4.0, 1.0, 80, 20, 0.9));
+  const Eigen::MatrixXd saddle = distances(make_monkey_saddle(41));
+  const double near = gromov_wasserstein_distance(flat, rolled).distance;
+  const double far = gromov_wasserstein_distance(flat, saddle).distance;
+  BOOST_TEST_MESSAGE("Memoli05 flat-rolled " << near << ", flat-saddle " << far);
+  BOOST_TEST(near < far);
+}
+
+BOOST_AUTO_TEST_CASE(gromov_wasserstein_rejects_bad_matrices) {
+  const Eigen::MatrixXd two = Eigen::MatrixXd::Ones(2, 2) - Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd three = Eigen::MatrixXd::Ones(3, 3) - Eigen::MatrixXd::Identity(3, 3);
+  BOOST_CHECK_THROW(gromov_wasserstein_distance(two, three), Parameter_error);
+  BOOST_CHECK_THROW(gromov_wasserstein_distance(Eigen::MatrixXd(2, 3), Eigen::MatrixXd(2, 3)), Parameter_error);
+  Eigen::MatrixXd nan = two;
+  nan(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  BOOST_CHECK_THROW(gromov_wasserstein_distance(nan, two), Parameter_error);
+  BOOST_CHECK_THROW(gromov_wasserstein_distance(-two, two), Parameter_error);
 }

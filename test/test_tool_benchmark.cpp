@@ -76,15 +76,16 @@ BOOST_AUTO_TEST_CASE(dataset_run_caches_features_and_recomputes_a_damaged_cache)
   Temporary_folder scratch("benchmark_dataset");
   write_dataset(scratch);
   const std::string data = " --dataset " + quoted(scratch / "meshes") + " --classes " + quoted(scratch / "classes.csv") +
-                           " --methods OurBGM,RuSa08,Osada02,Hamza03 --jobs 2";
+                           " --methods OurBGM,RuSa08,Osada02,Hamza03,Sun09,Aubry11,Memoli05 --jobs 2";
   BOOST_REQUIRE(benchmark(data + " --out " + quoted(scratch / "first"), scratch).code == 0);
   for (const char* file : {"first/cache/torus.isod", "first/cache/torus.features", "first/matrix_RuSa08_100_OURS.csv",
                            "first/matrix_RuSa08_256_FPS.csv", "first/matrix_Osada02_G2_UNIF.csv",
-                           "first/matrix_Hamza03_FPS.csv"})
+                           "first/matrix_Hamza03_FPS.csv", "first/matrix_Sun09_HKS.csv", "first/matrix_Aubry11_WKS.csv",
+                           "first/matrix_Memoli05.csv"})
     BOOST_TEST(fs::exists(scratch / file), file);
   const std::string json = read_bytes(scratch / "first/results.json");
   for (const char* row : {"\"RuSa08 100 OURS\"", "\"RuSa08 100 FPS\"", "\"RuSa08 100 UNIF\"", "\"RuSa08 256 FPS\"",
-                          "\"Osada02 G2 OURS\"", "\"Hamza03 UNIF\""})
+                          "\"Osada02 G2 OURS\"", "\"Hamza03 UNIF\"", "\"Sun09 HKS\"", "\"Aubry11 WKS\"", "\"Memoli05\""})
     BOOST_TEST(json.find(row) != std::string::npos, row);
 
   // Second run from the cache: no extraction, the same matrices byte for byte.
@@ -92,7 +93,8 @@ BOOST_AUTO_TEST_CASE(dataset_run_caches_features_and_recomputes_a_damaged_cache)
                                               quoted(scratch / "second"), scratch);
   BOOST_REQUIRE(cached.code == 0);
   BOOST_TEST(cached.out.find("All descriptors came from the cache") != std::string::npos);
-  for (const char* matrix : {"matrix_OurBGM_100.csv", "matrix_RuSa08_256_FPS.csv", "matrix_Hamza03_OURS.csv"})
+  for (const char* matrix : {"matrix_OurBGM_100.csv", "matrix_RuSa08_256_FPS.csv", "matrix_Hamza03_OURS.csv",
+                             "matrix_Sun09_HKS.csv", "matrix_Aubry11_WKS.csv", "matrix_Memoli05.csv"})
     BOOST_TEST(read_bytes(scratch / ("first/" + std::string(matrix))) ==
                    read_bytes(scratch / ("second/" + std::string(matrix))),
                matrix);
@@ -112,7 +114,7 @@ BOOST_AUTO_TEST_CASE(dataset_run_caches_features_and_recomputes_a_damaged_cache)
 BOOST_AUTO_TEST_CASE(bad_arguments_and_inputs_exit_with_distinct_codes) {
   Temporary_folder scratch("benchmark_errors");
   write_dataset(scratch);
-  BOOST_TEST(benchmark("--methods OurBGM,Memoli05", scratch).code == 2);
+  BOOST_TEST(benchmark("--methods OurBGM,Memoli07", scratch).code == 2);
   BOOST_TEST(benchmark("--dataset " + quoted(scratch / "meshes"), scratch).code == 2);
   BOOST_TEST(benchmark("--jobs many", scratch).code == 2);
   BOOST_TEST(benchmark("--frobnicate", scratch).code == 2);

@@ -9,7 +9,13 @@
 //                        geodesic distance to the others, Jensen-Shannon divergence.
 // The geodesic baselines take the |Q| x |Q| geodesic distance matrix of a sample set, so that one
 // eSIG and any of the three samplings of Table 2 (ours, FPS, uniform) can feed all of them.
-// Memoli05 (Gromov-Hausdorff) is not implemented (see the README).
+// Two later spectral peers (not in the paper's tables) share the eigenpairs of our spectrum stage:
+//   Sun09 HKS            heat kernel signature (Sun, Ovsjanikov and Guibas 2009),
+//   Aubry11 WKS          wave kernel signature (Aubry, Schlickewei and Cremers 2011),
+// each as one area-weighted histogram of the per-vertex signature per time or energy, L1 distance.
+//   Memoli05             the Gromov-Hausdorff approximation of Memoli and Sapiro, in the
+//                        mass-transport form of Memoli 2007: the Gromov-Wasserstein distance of
+//                        farthest-point samples with uniform weights.
 #ifndef ISOMATCH_BASELINES_H
 #define ISOMATCH_BASELINES_H
 
@@ -82,6 +88,102 @@ Eigen::VectorXd geodesic_shape_distribution(const Eigen::MatrixXd& distances, in
 /// (KL(p || m) + KL(q || m)) / 2 with m = (p + q) / 2, terms of zero probability contributing 0.
 /// @throws Parameter_error if the lengths differ or an entry is negative or not finite
 double jensen_shannon_divergence(const Eigen::VectorXd& p, const Eigen::VectorXd& q);
+
+// ---------------------------------------------------------------------------------------------
+// Memoli05: Gromov-Wasserstein distance of sample sets
+// ---------------------------------------------------------------------------------------------
+
+/// What gromov_wasserstein_distance() found.
+struct Gromov_wasserstein {
+  /// GW_2 = 1/2 (sum_ijkl |a_ik - b_jl|^2 T_ij T_kl)^(1/2) at the coupling found (Memoli 2007's
+  /// normalization, under which two-point spaces at distances s and t are |s - t| / (2 sqrt 2)
+  /// apart while their Gromov-Hausdorff distance is |s - t| / 2).
+  double distance = 0;
+  /// The coupling T (n x n, rows and columns summing to 1/n).
+  Eigen::MatrixXd coupling;
+  int iterations = 0;  ///< Frank-Wolfe steps taken
+};
+
+/// The Gromov-Wasserstein distance (p = 2) between two metric spaces of n points each with
+/// uniform weights: Memoli 2007's relaxation of the Gromov-Hausdorff distance to a quadratic
+/// program over couplings (the mass-transport form of Memoli and Sapiro 2005, which the paper's
+/// Table 1 compares against). Solved by Frank-Wolfe (conditional gradient) from the permutation
+/// that pairs the points in order of eccentricity (the coupling of Memoli's first lower bound;
+/// ties in index order): each step's linear subproblem over the couplings of uniform weights is a linear
+/// assignment (solve_linear_assignment()), its step length the exact minimizer of the quadratic
+/// along the segment. The problem is not convex, so this is a local optimum, an upper bound of
+/// the global one; deterministic.
+///
+/// @param a n x n symmetric distances of the first space (e.g. geodesic distances among
+///        farthest-point samples, divided by their largest)
+/// @param b n x n distances of the second space, the same n
+/// @param max_iterations Frank-Wolfe steps at most; it stops earlier when no step improves by a
+///        relative 1e-12
+/// @throws Parameter_error if the matrices are not square of the same size n >= 1, or have a
+///         negative, NaN or infinite entry
+Gromov_wasserstein gromov_wasserstein_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                               int max_iterations = 100);
+
+// ---------------------------------------------------------------------------------------------
+// Sun09 HKS and Aubry11 WKS: global kernel signatures
+// ---------------------------------------------------------------------------------------------
+
+/// The per-vertex spectral signature a kernel_signature_histograms() summarizes.
+enum class Kernel_signature {
+  /// HKS(x, t) = sum_i exp(-lambda_i t) phi_i(x)^2 at T times log-spaced over
+  /// [4 ln 10 / lambda_max, 4 ln 10 / lambda_min] (Sun et al.'s range; lambda_min the smallest
+  /// non-zero eigenvalue), so the times scale with the shape.
+  heat,
+  /// WKS(x, e) = sum_i phi_i(x)^2 g_i(e) / sum_i g_i(e), g_i(e) = exp(-(e - log lambda_i)^2 / 2 sigma^2),
+  /// over the non-zero eigenvalues, at T energies evenly spaced over [log lambda_min + 2 sigma,
+  /// log lambda_max - 2 sigma], sigma = 0.07 (log lambda_max - log lambda_min) (Aubry et al.'s
+  /// sigma = 7 delta with their 100 energies).
+  wave
+};
+
+/// Settings of kernel_signature_histograms(); chosen a priori, not on a benchmark.
+struct Kernel_signature_options {
+  /// T, the times (HKS) or energies (WKS): enough to cover the band, few enough to keep each
+  /// histogram's scale distinct from its neighbours'.
+  int scales = 16;
+  /// B, bins per histogram, over [-4, 4] of log2 of the signature relative to its area-weighted
+  /// mean (a factor 16 either way; values beyond fall in the end bins).
+  int bins = 16;
+};
+
+namespace internal {
+/// The compiled core of the face-graph template below.
+Eigen::MatrixXd kernel_signature_histograms(const Triangle_arrays& mesh, const Spectrum& spectrum,
+                                            Kernel_signature signature, const Kernel_signature_options& options);
+}  // namespace internal
+
+/// A global kernel-signature descriptor: for each of T scales, the area-weighted histogram over
+/// the vertices of log2 of the signature relative to its area-weighted mean. Dividing by the mean
+/// makes it invariant to the mesh's scale (with times in units of 1 / lambda, the HKS is then
+/// scale-invariant) and the log2 makes a factor the same bin width anywhere; each row sums to 1.
+///
+/// @tparam TriangleMesh a model of `FaceListGraph` with triangle faces
+/// @param mesh the mesh the spectrum was computed on (its lumped vertex areas weight the histograms)
+/// @param spectrum its eigenpairs, at least two of them with a non-zero eigenvalue; the more, the
+///        finer the smallest scale (the benchmark's rows use 100)
+/// @param signature heat (HKS) or wave (WKS)
+/// @param options T and B
+/// @param np optional `vertex_point_map` and `vertex_index_map` (rows of the eigenfunctions)
+/// @return T x B histograms, row t the scale t (in increasing time or energy)
+/// @throws Parameter_error if the spectrum has fewer than two non-zero eigenvalues, its
+///         eigenfunctions do not have a row per vertex, or T or B is below 1
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Eigen::MatrixXd kernel_signature_histograms(const TriangleMesh& mesh, const Spectrum& spectrum,
+                                            Kernel_signature signature,
+                                            const Kernel_signature_options& options = Kernel_signature_options(),
+                                            const NamedParameters& np = parameters::default_values()) {
+  return internal::kernel_signature_histograms(internal::to_triangle_arrays(mesh, np), spectrum, signature, options);
+}
+
+/// Mean L1 distance of two kernel_signature_histograms() of the same size over their rows: in
+/// [0, 2], 0 for equal descriptors.
+/// @throws Parameter_error if the sizes differ
+double kernel_signature_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 namespace internal {
 
