@@ -429,7 +429,7 @@ int main(int argc, char** argv) {
     // 3. Extraction timings of the meshes extracted in this run.
     std::vector<std::pair<std::string, std::vector<double>>> stages = {
         {"total (ours, reading included)", {}}, {"spectrum", {}}, {"eSIG", {}}, {"anchors", {}},
-        {"sampling", {}}, {"descriptors", {}}, {"baselines (ShapeDNA, 3 samplings of 1024)", {}}};
+        {"sampling", {}}, {"descriptors", {}}, {"baselines (their spectra and samplings of 1024)", {}}};
     std::ostringstream per_mesh;
     per_mesh << "shape,total,spectrum,esig,anchors,sampling,descriptors,baselines\n";
     for (std::size_t i = 0; i < n; ++i) {
