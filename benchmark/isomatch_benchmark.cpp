@@ -293,6 +293,10 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
     for (const Shape_descriptor& d : descriptors) features.push_back(d.fiedler);
     out.push_back({"OurFV " + std::to_string(r), dissimilarity_matrix(descriptors, Matching_method::fiedler, options.jobs),
                    fiedler_scan_seconds(features)});
+    // Beyond the paper: the same PSSDs with each column sorted instead of the Fiedler order.
+    add("OurSorted " + std::to_string(r), [&](std::size_t i, std::size_t j) {
+      return dissimilarity(descriptors[i], descriptors[j], Matching_method::sorted);
+    });
   }
   if (options.families.count("Combined")) {
     out.push_back({"Combined", dissimilarity_matrix(descriptors, Matching_method::combined, options.jobs),
@@ -316,6 +320,8 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
                    })});
     out.push_back({"OurFV " + std::to_string(spectral[0].number_of_references()) + suffix,
                    dissimilarity_matrix(spectral, Matching_method::fiedler, options.jobs), fiedler_scan_seconds(features)});
+    add("OurSorted " + std::to_string(spectral[0].number_of_references()) + suffix,
+        [&](std::size_t i, std::size_t j) { return dissimilarity(spectral[i], spectral[j], Matching_method::sorted); });
     out.push_back({"Combined" + suffix, dissimilarity_matrix(spectral, Matching_method::combined, options.jobs),
                    seconds_per_match(n, [&](std::size_t i, std::size_t j) {
                      return dissimilarity(spectral[i], spectral[j], Matching_method::combined);

@@ -242,7 +242,8 @@ void bind_descriptors(py::module_& m) {
         return dissimilarity(*a, *b, matching);
       }, py::arg("a"), py::arg("b"), py::arg("method") = "bgm",
       "The dissimilarity of two descriptors made with equal parameters: 'bgm' (bipartite matching of the\n"
-      "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'shapedna' (the area-scaled\n"
+      "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'sorted' (L1 of the PSSD columns,\n"
+      "each sorted: a lower bound of bgm, as fast as fv), 'shapedna' (the area-scaled\n"
       "eigenvalues 2..11, Euclidean) or 'combined' (geometric mean of bgm per reference point and\n"
       "shapedna) (isomatch::dissimilarity).\n"
       "Raises InputError if their parameters differ, ParameterError for another method.");

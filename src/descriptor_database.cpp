@@ -88,6 +88,18 @@ Fiedler_feature truncated_fiedler_feature(const Shape_descriptor& d, std::size_t
   return fiedler_feature(d.pssd.topRows(rows), d.reference_geodesics.topLeftCorner(rows, rows));
 }
 
+/// Matching_method::sorted of two shapes: their stored features when both have r rows, else the
+/// features of the first min(r_a, r_b) rows on the scale of max(r_a, r_b) pairs.
+double sorted_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
+  const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
+  auto feature = [](const Shape_descriptor& d, std::size_t r) {
+    if (r == d.number_of_references() && d.sorted_feature.size() == d.pssd.size()) return d.sorted_feature;
+    return sorted_pssd_feature(d.pssd.topRows(static_cast<Eigen::Index>(r)));
+  };
+  const std::size_t r = std::min(ra, rb);
+  return sorted_pssd_dissimilarity(feature(a, r), feature(b, r)) * size_scale(ra, rb);
+}
+
 /// FV of two shapes with different numbers of reference points, from their truncated features.
 double fiedler_dissimilarity_of_sizes(const Fiedler_feature& a, const Fiedler_feature& b, std::size_t ra,
                                       std::size_t rb) {
@@ -351,6 +363,7 @@ const char* matching_method_name(Matching_method method) {
   switch (method) {
     case Matching_method::bipartite: return "bgm";
     case Matching_method::fiedler: return "fv";
+    case Matching_method::sorted: return "sorted";
     case Matching_method::shape_dna: return "shapedna";
     case Matching_method::combined: return "combined";
   }
@@ -358,10 +371,10 @@ const char* matching_method_name(Matching_method method) {
 }
 
 Matching_method parse_matching_method(const std::string& name) {
-  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler, Matching_method::shape_dna,
-                                 Matching_method::combined})
+  for (Matching_method method : {Matching_method::bipartite, Matching_method::fiedler, Matching_method::sorted,
+                                 Matching_method::shape_dna, Matching_method::combined})
     if (name == matching_method_name(method)) return method;
-  throw Parameter_error("unknown matching method '" + name + "' (expected bgm, fv, shapedna or combined)");
+  throw Parameter_error("unknown matching method '" + name + "' (expected bgm, fv, sorted, shapedna or combined)");
 }
 
 Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor) {
@@ -395,6 +408,7 @@ double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Match
   switch (method) {
     case Matching_method::bipartite: return bipartite_matching_dissimilarity(a, b).dissimilarity;
     case Matching_method::shape_dna: return (shape_dna(a) - shape_dna(b)).norm();
+    case Matching_method::sorted: return sorted_dissimilarity(a, b);
     case Matching_method::combined:
       return combined_dissimilarity(bipartite_matching_dissimilarity(a, b).dissimilarity,
                                     std::max(a.number_of_references(), b.number_of_references()),

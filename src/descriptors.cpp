@@ -183,6 +183,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   const Eigen::Index r = descriptor.pssd.rows();
   descriptor.reference_geodesics = distances.topLeftCorner(r, r) / maximum_distance;
   descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
+  descriptor.sorted_feature = sorted_pssd_feature(descriptor.pssd);
   for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
   descriptor.anchors = a.samples.anchors;
   descriptor.critical_points = a.anchors.critical_points;
@@ -712,6 +713,7 @@ Shape_descriptor read_descriptor(const std::string& path) {
   read_parameters(r, version, d.parameters);
   if (version == static_cast<std::uint32_t>(Isod_version::compact)) read_compact_layout(r, d);
   else read_full_layout(r, d);
+  d.sorted_feature = sorted_pssd_feature(d.pssd);
   return d;
 }
 

@@ -805,6 +805,25 @@ Fiedler_feature fiedler_feature_from_vector(const Descriptor_matrix& pssd,
 
 }  // namespace internal
 
+Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd) {
+  if (pssd.size() == 0) throw Parameter_error("sorted_pssd_feature: empty descriptor set");
+  if (!pssd.allFinite()) throw Parameter_error("sorted_pssd_feature: a descriptor has a NaN or infinite entry");
+  const Eigen::Index r = pssd.rows();
+  Eigen::VectorXd feature(pssd.size());
+  for (Eigen::Index c = 0; c < pssd.cols(); ++c) {
+    feature.segment(c * r, r) = pssd.col(c);
+    std::sort(feature.data() + c * r, feature.data() + (c + 1) * r);
+  }
+  return feature;
+}
+
+double sorted_pssd_dissimilarity(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  if (a.size() != b.size())
+    throw Parameter_error("sorted_pssd_dissimilarity: features of lengths " + std::to_string(a.size()) + " and " +
+                          std::to_string(b.size()));
+  return (a - b).cwiseAbs().sum();
+}
+
 Fiedler_feature fiedler_feature(const Descriptor_matrix& pssd,
                                 const Eigen::MatrixXd& normalized_geodesics) {
   const Eigen::Index r = pssd.rows();

@@ -22,7 +22,8 @@ using namespace isomatch::test_support;
 
 namespace {
 
-const Matching_method all_methods[] = {Matching_method::bipartite, Matching_method::fiedler, Matching_method::shape_dna,
+const Matching_method all_methods[] = {Matching_method::bipartite, Matching_method::fiedler, Matching_method::sorted,
+                                       Matching_method::shape_dna,
                                        Matching_method::combined};
 
 /// Small settings so that each shape is described in well under a second.
@@ -294,6 +295,7 @@ BOOST_AUTO_TEST_CASE(method_names) {
   for (Matching_method method : all_methods) BOOST_TEST((parse_matching_method(matching_method_name(method)) == method));
   BOOST_TEST(std::string(matching_method_name(Matching_method::shape_dna)) == "shapedna");
   BOOST_TEST(std::string(matching_method_name(Matching_method::combined)) == "combined");
+  BOOST_TEST(std::string(matching_method_name(Matching_method::sorted)) == "sorted");
   BOOST_CHECK_THROW(parse_matching_method("BGM"), Parameter_error);
 }
 

@@ -100,6 +100,7 @@ void require_identical(const Shape_descriptor& a, const Shape_descriptor& b) {
   BOOST_TEST((a.fiedler.fiedler_vector == b.fiedler.fiedler_vector));
   BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
   BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
+  BOOST_TEST((a.sorted_feature == b.sorted_feature));
 }
 
 /// What a compact `.isod` file keeps of `a` (doc/isod_format.md): everything matching reads, the

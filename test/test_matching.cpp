@@ -867,3 +867,46 @@ BOOST_AUTO_TEST_CASE(database_rejects_features_that_do_not_fit) {
   Fiedler_database floats(24 * 5, 24, Feature_storage::float32);
   BOOST_CHECK_NO_THROW(floats.push_back(out_of_range));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Sorted PSSD columns
+// ---------------------------------------------------------------------------------------------
+
+BOOST_AUTO_TEST_CASE(sorted_pssd_feature_by_hand_and_order_free) {
+  Descriptor_matrix pssd(3, 2);
+  pssd << 0.5, 0.1, 0.2, 0.9, 0.7, 0.3;
+  Eigen::VectorXd expected(6);
+  expected << 0.2, 0.5, 0.7, 0.1, 0.3, 0.9;
+  BOOST_TEST((sorted_pssd_feature(pssd) == expected));
+  // Any order of the reference points gives the same feature: distance 0.
+  Descriptor_matrix permuted(3, 2);
+  permuted << 0.7, 0.3, 0.5, 0.1, 0.2, 0.9;
+  BOOST_TEST(sorted_pssd_dissimilarity(sorted_pssd_feature(pssd), sorted_pssd_feature(permuted)) == 0.0);
+  BOOST_CHECK_THROW(sorted_pssd_dissimilarity(expected, Eigen::VectorXd::Zero(4)), Parameter_error);
+  BOOST_CHECK_THROW(sorted_pssd_feature(Descriptor_matrix(0, 3)), Parameter_error);
+  pssd(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  BOOST_CHECK_THROW(sorted_pssd_feature(pssd), Parameter_error);
+}
+
+BOOST_AUTO_TEST_CASE(sorted_pssd_dissimilarity_is_a_lower_bound_of_bgm_exact_in_one_dimension) {
+  // One permutation for all components (BGM) costs at least one per component (sorted); with a
+  // single component both are the optimal 1-D matching. BGM rounds entries to 2^-20, so the
+  // comparison allows r * d * 2^-20.
+  std::mt19937 random(2024);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const Eigen::Index columns : {Eigen::Index(1), Eigen::Index(24)}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      Descriptor_matrix a(30, columns), b(30, columns);
+      for (Eigen::Index i = 0; i < a.size(); ++i) {
+        a.data()[i] = unit(random);
+        b.data()[i] = unit(random);
+      }
+      const double sorted = sorted_pssd_dissimilarity(sorted_pssd_feature(a), sorted_pssd_feature(b));
+      const double bgm = bipartite_matching_dissimilarity(a, b).dissimilarity;
+      const double rounding = static_cast<double>(a.size()) * internal::descriptor_quantum;
+      BOOST_TEST(sorted <= bgm + rounding);
+      if (columns == 1) BOOST_TEST(std::abs(sorted - bgm) <= rounding);
+      else BOOST_TEST(sorted < bgm);
+    }
+  }
+}

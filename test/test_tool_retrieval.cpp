@@ -516,7 +516,7 @@ BOOST_AUTO_TEST_CASE(query_errors) {
 BOOST_AUTO_TEST_CASE(distances_then_evaluate) {
   const Workspace& w = workspace();
   const std::string db = shared_database(), folder = w.folder("distances");
-  for (const char* method : {"bgm", "fv", "shapedna", "combined"}) {
+  for (const char* method : {"bgm", "fv", "sorted", "shapedna", "combined"}) {
     const std::string matrix = folder + "/" + method + ".csv";
     const Result r = w.run("distances " + quoted(db) + " --method " + method + " -o " + quoted(matrix) + " --jobs 2");
     BOOST_TEST(r.code == 0);

@@ -40,7 +40,7 @@ Matching_method method_argument(const Arguments& args) {
   try {
     return parse_matching_method(name);
   } catch (const Parameter_error&) {
-    throw Usage_error("--method expects bgm, fv, shapedna or combined, got '" + name + "'");
+    throw Usage_error("--method expects bgm, fv, sorted, shapedna or combined, got '" + name + "'");
   }
 }
 

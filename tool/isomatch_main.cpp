@@ -36,14 +36,14 @@ const Command commands[] = {
      "merge DB_DIR... -o DB_DIR [--json]: one database from several made with the same parameters (shards of "
      "index --shard), files copied byte for byte; refuses other parameters or different descriptors of one name"},
     {"match", isomatch::tool::run_match,
-     "match A B [--method bgm|fv|shapedna|combined] [--correspondence FILE] [descriptor options] [--json]: dissimilarity of two meshes "
+     "match A B [--method bgm|fv|sorted|shapedna|combined] [--correspondence FILE] [descriptor options] [--json]: dissimilarity of two meshes "
      "or .isod files (seconds: the matching only, not the extraction); FILE gets the BGM pairs as CSV "
      "reference_a,reference_b,cost,ax,ay,az,bx,by,bz (PSSD rows, their L1 cost, the two reference points)"},
     {"query", isomatch::tool::run_query,
-     "query DB_DIR MESH|ISOD [--method bgm|fv|shapedna|combined] [--top K] [--jobs N] [--json]: database shapes ranked by "
+     "query DB_DIR MESH|ISOD [--method bgm|fv|sorted|shapedna|combined] [--top K] [--jobs N] [--json]: database shapes ranked by "
      "dissimilarity (a mesh is described with the database's settings)"},
     {"distances", isomatch::tool::run_distances,
-     "distances DB_DIR -o MATRIX.csv [--method bgm|fv|shapedna|combined] [--jobs N] [--json]: all-pairs dissimilarity matrix"},
+     "distances DB_DIR -o MATRIX.csv [--method bgm|fv|sorted|shapedna|combined] [--jobs N] [--json]: all-pairs dissimilarity matrix"},
     {"evaluate", isomatch::tool::run_evaluate,
      "evaluate MATRIX.csv --classes CLASSES.csv [--column fine|coarse|NAME] [--json]: NN, FT, ST, E, DCG, mAP, P50, "
      "P100 and the precision-recall curve (default column: the first)"},

@@ -159,12 +159,13 @@ Database_merge_summary merge_descriptor_databases(const std::vector<std::string>
 enum class Matching_method {
   bipartite,  ///< BGM: delta*, a minimum-weight perfect matching of the PSSDs (the paper's OurBGM)
   fiedler,    ///< FV: L1 distance of the Fiedler-ordered feature vectors (the paper's OurFV)
+  sorted,     ///< L1 distance of the sorted PSSD columns (beyond the paper): sorted_pssd_dissimilarity()
   shape_dna,  ///< ShapeDNA: Euclidean distance of the area-scaled eigenvalues (the benchmark's Reuter06)
   combined    ///< the geometric mean of BGM (per reference point) and ShapeDNA: combined_dissimilarity()
 };
 
-/// "bgm", "fv", "shapedna" or "combined": the names of the command-line tool and of the JSON
-/// reports.
+/// "bgm", "fv", "sorted", "shapedna" or "combined": the names of the command-line tool, of the
+/// JSON reports and of the Python module.
 const char* matching_method_name(Matching_method method);
 
 /// The method called `name` (one of the names of matching_method_name()).
@@ -222,6 +223,8 @@ double combined_dissimilarity(double bipartite, std::size_t references, double s
 ///  - Matching_method::fiedler: fiedler_dissimilarity(a.fiedler, b.fiedler), in double precision
 ///    (dissimilarity_matrix() and rank_database() scan single-precision copies instead; the
 ///    values differ by about 1e-5 relative, see Feature_storage::float32).
+///  - Matching_method::sorted: sorted_pssd_dissimilarity() of a.sorted_feature and
+///    b.sorted_feature (computed from the PSSDs when a descriptor lacks it);
 ///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
 ///  - Matching_method::combined: combined_dissimilarity() of the two.
 /// Different numbers of reference points: see above.

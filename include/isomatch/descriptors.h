@@ -56,6 +56,9 @@ struct Shape_descriptor {
   std::vector<double> eigenvalues;
   /// FV feature, computed once here (read from a compact `.isod` file: without its Fiedler vector)
   Fiedler_feature fiedler;
+  /// sorted_pssd_feature() of the PSSDs, the feature of Matching_method::sorted: computed here
+  /// and by read_descriptor() (derived from the PSSDs, so not stored in the file)
+  Eigen::VectorXd sorted_feature;
   Stage_timings timings;
 
   std::size_t number_of_references() const { return static_cast<std::size_t>(pssd.rows()); }

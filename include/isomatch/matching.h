@@ -243,6 +243,25 @@ Fiedler_feature fiedler_feature(const Descriptor_matrix& pssd,
 /// @throws Parameter_error if the block sizes or lengths differ
 double fiedler_dissimilarity(const Fiedler_feature& a, const Fiedler_feature& b);
 
+// ---------------------------------------------------------------------------------------------
+// Sorted PSSD columns (beyond the paper): an order-free alternative to the Fiedler order
+// ---------------------------------------------------------------------------------------------
+
+/// The PSSD columns, each sorted in increasing order and concatenated (column 0's r values,
+/// then column 1's, ...): the feature of Matching_method::sorted. Sorting a column is the optimal
+/// matching of that one component between two shapes (in 1-D the optimal assignment pairs the
+/// values in order), so no order of the reference points has to be found, and none can flip
+/// between poses as the Fiedler order does.
+/// @throws Parameter_error if the matrix is empty or has a NaN or infinite entry
+Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd);
+
+/// L1 distance of two sorted_pssd_feature()s of the same size: the sum over the components of
+/// the optimal 1-D matching cost of that component, a lower bound of the L1 bipartite matching
+/// cost delta* of the same PSSDs (which must match every component with one permutation), and
+/// on its scale.
+/// @throws Parameter_error if the sizes differ
+double sorted_pssd_dissimilarity(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
+
 /// Number format of the feature vectors stored in a Fiedler_database.
 enum class Feature_storage {
   /// 4 bytes a value. Each value is rounded to float (relative error <= 2^-24) and the L1 sums

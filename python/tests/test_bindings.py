@@ -186,7 +186,7 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
     a, b = descriptors["torus_thin"], descriptors["torus_bumpy"]
     assert a.name == "torus_thin" and a.pssd.shape == (12, 14) and a.reference_geodesics.shape == (12, 12)
     assert a.parameters["number_of_reference_points"] == 12 and a.parameters["sampling_strategy"] == "ours"
-    for method in ("bgm", "fv", "shapedna", "combined"):
+    for method in ("bgm", "fv", "sorted", "shapedna", "combined"):
         expected = json.loads(tool("match", tmp_path / "torus_thin_tool.isod", tmp_path / "torus_bumpy_tool.isod",
                                    "--method", method, "--json").stdout)["dissimilarity"]
         assert isomatch.dissimilarity(a, b, method=method) == expected
@@ -336,7 +336,7 @@ def test_database_equals_the_tool(meshes, tool, tmp_path):
     assert db.names == sorted(meshes) and len(db) == len(meshes) and "torus_thin" in db
     for name in db.names:
         assert (tmp_path / "python_db" / f"{name}.isod").read_bytes() == (tmp_path / "tool_db" / f"{name}.isod").read_bytes()
-    for method in ("bgm", "fv", "shapedna", "combined"):
+    for method in ("bgm", "fv", "sorted", "shapedna", "combined"):
         tool("distances", tmp_path / "tool_db", "--method", method, "-o", tmp_path / f"{method}.csv")
         rows = [line.split(",") for line in (tmp_path / f"{method}.csv").read_text().splitlines()]
         expected = np.array([[float(x) for x in row[1:]] for row in rows[1:]])
