@@ -215,18 +215,10 @@ class Byte_writer {
     m_buffer.insert(m_buffer.end(), p, p + size);
   }
   void u8(std::uint8_t v) { m_buffer.push_back(v); }
-  void u16(std::uint16_t v) {
-    for (int i = 0; i < 2; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
-  }
-  void u24(std::uint32_t v) {
-    for (int i = 0; i < 3; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
-  }
-  void u32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
-  }
-  void u64(std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
-  }
+  void u16(std::uint16_t v) { little_endian(v, 2); }
+  void u24(std::uint32_t v) { little_endian(v, 3); }  // the low 3 bytes
+  void u32(std::uint32_t v) { little_endian(v, 4); }
+  void u64(std::uint64_t v) { little_endian(v, 8); }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
   void f64(double v) {
     std::uint64_t bits;
@@ -248,6 +240,10 @@ class Byte_writer {
   std::vector<unsigned char>& buffer() { return m_buffer; }
 
  private:
+  void little_endian(std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) m_buffer.push_back(static_cast<unsigned char>(v >> (8 * i)));
+  }
+
   std::vector<unsigned char> m_buffer;
 };
 
@@ -265,45 +261,13 @@ class Byte_reader {
     need(1);
     return m_data[m_offset++];
   }
-  std::uint32_t u16() {
-    need(2);
-    const std::uint32_t v = m_data[m_offset] | std::uint32_t(m_data[m_offset + 1]) << 8;
-    m_offset += 2;
-    return v;
-  }
-  std::uint32_t u24() {
-    need(3);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 3; ++i) v |= std::uint32_t(m_data[m_offset++]) << (8 * i);
-    return v;
-  }
-  std::uint32_t u32() {
-    need(4);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= std::uint32_t(m_data[m_offset++]) << (8 * i);
-    return v;
-  }
-  std::uint64_t u64() {
-    need(8);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= std::uint64_t(m_data[m_offset++]) << (8 * i);
-    return v;
-  }
+  std::uint32_t u16() { return static_cast<std::uint32_t>(little_endian(2)); }
+  std::uint32_t u24() { return static_cast<std::uint32_t>(little_endian(3)); }
+  std::uint32_t u32() { return static_cast<std::uint32_t>(little_endian(4)); }
+  std::uint64_t u64() { return little_endian(8); }
   std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
-  double f64() {
-    const std::uint64_t bits = u64();
-    double v;
-    std::memcpy(&v, &bits, 8);
-    if (!std::isfinite(v)) fail("non-finite value");
-    return v;
-  }
-  float f32() {
-    const std::uint32_t bits = u32();
-    float v;
-    std::memcpy(&v, &bits, 4);
-    if (!std::isfinite(v)) fail("non-finite value");
-    return v;
-  }
+  double f64() { return finite_real<double>(u64()); }
+  float f32() { return finite_real<float>(u32()); }
   /// A count (u64 in the full layout, u32 in the compact one) of items of `item_bytes` each that
   /// must fit in what is left of the file.
   std::size_t count(std::size_t item_bytes, const char* what, bool wide = true) {
@@ -321,6 +285,23 @@ class Byte_reader {
   bool at_end() const { return m_offset == m_size; }
 
  private:
+  /// The IEEE-754 value of these bits; a NaN or infinity is refused.
+  template <class Real, class Bits>
+  Real finite_real(Bits bits) const {
+    static_assert(sizeof(Real) == sizeof(Bits), "a real and its bits have one size");
+    Real v;
+    std::memcpy(&v, &bits, sizeof v);
+    if (!std::isfinite(v)) fail("non-finite value");
+    return v;
+  }
+  /// The next `bytes` bytes as an unsigned little-endian integer.
+  std::uint64_t little_endian(int bytes) {
+    need(static_cast<std::size_t>(bytes));
+    std::uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v |= std::uint64_t(m_data[m_offset++]) << (8 * i);
+    return v;
+  }
+
   std::string m_path;
   const unsigned char* m_data;
   std::size_t m_size;

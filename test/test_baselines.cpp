@@ -174,17 +174,24 @@ BOOST_AUTO_TEST_CASE(every_sampling_of_n_points_is_a_prefix_of_a_larger_one) {
   }
 }
 
+namespace {
+
+/// Geodesic distances among `count` FPS samples of a mesh, on an eSIG of 3000 points.
+Eigen::MatrixXd fps_distances(const Mesh& mesh, std::size_t count) {
+  Descriptor_parameters p;
+  p.esig_surface_points = 3000;
+  const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
+  Shape_analysis analysis;
+  internal::describe_shape(arrays, p, &analysis);
+  return internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::fps, count, p);
+}
+
+}  // namespace
+
 BOOST_AUTO_TEST_CASE(geodesic_baselines_see_an_isometric_bending_as_nearly_the_same_shape) {
   // A flat strip and the same strip rolled into a half cylinder are isometric; the monkey saddle
   // is another shape. Each baseline must put the rolled strip nearer to the flat one.
-  Descriptor_parameters p;
-  p.esig_surface_points = 3000;
-  auto distances = [&](const Mesh& mesh) {
-    const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
-    Shape_analysis analysis;
-    internal::describe_shape(arrays, p, &analysis);
-    return internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::fps, 200, p);
-  };
+  auto distances = [](const Mesh& mesh) { return fps_distances(mesh, 200); };
   const Eigen::MatrixXd flat = distances(make_flat_strip(4.0, 1.0, 80, 20));
   const Eigen::MatrixXd rolled = distances(make_rolled_strip(4.0, 1.0, 80, 20, 0.9));
   const Eigen::MatrixXd saddle = distances(make_monkey_saddle(41));
@@ -338,13 +345,8 @@ BOOST_AUTO_TEST_CASE(gromov_wasserstein_is_zero_for_an_isometric_copy_and_scales
 
 BOOST_AUTO_TEST_CASE(gromov_wasserstein_sees_an_isometric_bending_as_nearly_the_same_shape) {
   // As the other geodesic baselines: a rolled strip nearer to the flat one than a saddle.
-  Descriptor_parameters p;
-  p.esig_surface_points = 3000;
-  auto distances = [&](const Mesh& mesh) {
-    const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
-    Shape_analysis analysis;
-    internal::describe_shape(arrays, p, &analysis);
-    const Eigen::MatrixXd g = internal::sample_geodesic_distances(arrays, analysis, Sampling_strategy::fps, 60, p);
+  auto distances = [](const Mesh& mesh) {
+    const Eigen::MatrixXd g = fps_distances(mesh, 60);
     return Eigen::MatrixXd(g / g.maxCoeff());
   };
   const Eigen::MatrixXd flat = distances(make_flat_strip(4.0, 1.0, 80, 20));

@@ -81,6 +81,19 @@ double max_abs_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
 
+/// What both `.isod` layouts keep exactly: the counts, g_max, area, eigenvalues and Fiedler order.
+void require_same_counts_spectrum_and_order(const Shape_descriptor& a, const Shape_descriptor& b) {
+  BOOST_TEST(a.anchors == b.anchors);
+  BOOST_TEST(a.critical_points == b.critical_points);
+  BOOST_TEST(a.g_max == b.g_max);
+  BOOST_TEST(a.area == b.area);
+  BOOST_TEST(a.eigenvalues == b.eigenvalues, boost::test_tools::per_element());
+  BOOST_TEST(a.fiedler.order == b.fiedler.order, boost::test_tools::per_element());
+  BOOST_TEST(a.fiedler.block_size == b.fiedler.block_size);
+  BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
+  BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
+}
+
 /// Everything a .isod file holds, compared exactly.
 void require_identical(const Shape_descriptor& a, const Shape_descriptor& b) {
   BOOST_TEST(a.name == b.name);
@@ -89,17 +102,9 @@ void require_identical(const Shape_descriptor& a, const Shape_descriptor& b) {
   BOOST_TEST((a.pssd == b.pssd));
   BOOST_TEST((a.reference_geodesics == b.reference_geodesics));
   BOOST_TEST((a.samples == b.samples));
-  BOOST_TEST(a.anchors == b.anchors);
-  BOOST_TEST(a.critical_points == b.critical_points);
-  BOOST_TEST(a.g_max == b.g_max);
-  BOOST_TEST(a.area == b.area);
-  BOOST_TEST(a.eigenvalues == b.eigenvalues, boost::test_tools::per_element());
-  BOOST_TEST(a.fiedler.order == b.fiedler.order, boost::test_tools::per_element());
+  require_same_counts_spectrum_and_order(a, b);
   BOOST_TEST((a.fiedler.feature == b.fiedler.feature));
-  BOOST_TEST(a.fiedler.block_size == b.fiedler.block_size);
   BOOST_TEST((a.fiedler.fiedler_vector == b.fiedler.fiedler_vector));
-  BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
-  BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
   BOOST_TEST((a.sorted_feature == b.sorted_feature));
 }
 
@@ -121,16 +126,8 @@ void require_matching_content(const Shape_descriptor& a, const Shape_descriptor&
   BOOST_REQUIRE(b.samples.size() == static_cast<std::size_t>(r));
   for (Eigen::Index i = 0; i < r; ++i)
     for (int c = 0; c < 3; ++c) BOOST_TEST(b.samples[i][c] == static_cast<double>(static_cast<float>(a.samples[i][c])));
-  BOOST_TEST(a.anchors == b.anchors);
-  BOOST_TEST(a.critical_points == b.critical_points);
-  BOOST_TEST(a.g_max == b.g_max);
-  BOOST_TEST(a.area == b.area);
-  BOOST_TEST(a.eigenvalues == b.eigenvalues, boost::test_tools::per_element());
-  BOOST_TEST(a.fiedler.order == b.fiedler.order, boost::test_tools::per_element());
-  BOOST_TEST(a.fiedler.block_size == b.fiedler.block_size);
+  require_same_counts_spectrum_and_order(a, b);
   BOOST_TEST(b.fiedler.fiedler_vector.size() == 0);
-  BOOST_TEST(a.fiedler.algebraic_connectivity == b.fiedler.algebraic_connectivity);
-  BOOST_TEST(a.fiedler.fiedler_gap == b.fiedler.fiedler_gap);
   for (Eigen::Index k = 0; k < r; ++k)
     BOOST_TEST((b.fiedler.feature.segment(k * b.pssd.cols(), b.pssd.cols()).transpose() ==
                 b.pssd.row(static_cast<Eigen::Index>(b.fiedler.order[static_cast<std::size_t>(k)]))));
