@@ -185,6 +185,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
   descriptor.sorted_feature = sorted_pssd_feature(descriptor.pssd);
   for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
+  descriptor.number_of_samples = descriptor.samples.size();
   descriptor.anchors = a.samples.anchors;
   descriptor.critical_points = a.anchors.critical_points;
   descriptor.g_max = a.samples.g_max;
@@ -455,7 +456,9 @@ void write_full_layout(Byte_writer& w, const Shape_descriptor& d) {
 void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
   const std::size_t r = static_cast<std::size_t>(d.pssd.rows()), cols = static_cast<std::size_t>(d.pssd.cols());
   const int bins = d.parameters.histogram_bins;
-  if (r > 65535 || d.samples.size() > 0xFFFFFFFFu || d.samples.size() < r)
+  // A descriptor read from a compact file has fewer positions than samples.
+  const std::size_t samples = std::max(d.number_of_samples, d.samples.size());
+  if (r > 65535 || samples > 0xFFFFFFFFu || d.samples.size() < r)
     throw Parameter_error("write_descriptor: " + std::to_string(r) + " reference points and " +
                           std::to_string(d.samples.size()) +
                           " samples cannot be stored in a compact .isod file (at most 65535 reference points, "
@@ -482,7 +485,7 @@ void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
   const std::vector<std::uint32_t> distances = quantized_upper_triangle(d.reference_geodesics);
   for (std::size_t i = 0; i < distances.size(); i += 2)  // two 12-bit values in three bytes, the first low
     w.u24(distances[i] | (i + 1 < distances.size() ? distances[i + 1] << 12 : 0u));
-  w.u32(static_cast<std::uint32_t>(d.samples.size()));
+  w.u32(static_cast<std::uint32_t>(samples));
   w.u32(static_cast<std::uint32_t>(std::min<std::size_t>(d.anchors, 0xFFFFFFFFu)));
   w.u32(static_cast<std::uint32_t>(std::min<std::size_t>(d.critical_points, 0xFFFFFFFFu)));
   for (std::size_t i = 0; i < r; ++i)
@@ -535,6 +538,7 @@ void read_full_layout(Byte_reader& r, Shape_descriptor& d) {
   d.critical_points = r.u64();
   if (samples < refs || d.anchors > samples) r.fail("inconsistent sample counts");
   d.samples.resize(samples);
+  d.number_of_samples = samples;
   for (auto& s : d.samples)
     for (double& c : s) c = r.f64();
   d.g_max = r.f64();
@@ -610,6 +614,7 @@ void read_compact_layout(Byte_reader& r, Shape_descriptor& d) {
   d.critical_points = r.u32();
   if (samples < refs || d.anchors > samples) r.fail("inconsistent sample counts");
   r.need(12 * refs);
+  d.number_of_samples = samples;
   d.samples.resize(refs);  // the reference points' positions only
   for (auto& s : d.samples)
     for (double& c : s) c = r.f32();

@@ -671,6 +671,10 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_with_one_and_two_reference_points) {
       BOOST_TEST(static_cast<std::size_t>(back.fiedler.fiedler_vector.size()) == (r > 1 ? r : 0u));
       write_descriptor(path, d, Isod_version::compact);
       require_matching_content(d, read_descriptor(path));
+      // More anchors than reference points (the fuzzer's finding): rewriting keeps |Q| and the bytes.
+      BOOST_TEST_MESSAGE(d.anchors << " anchors, " << d.samples.size() << " samples");
+      write_descriptor(folder.file("again.isod"), read_descriptor(path), Isod_version::compact);
+      BOOST_TEST(read_bytes(folder.file("again.isod")) == read_bytes(path));
     }
   }
 }
@@ -707,6 +711,8 @@ BOOST_AUTO_TEST_CASE(compact_isod_files_are_small_and_keep_what_matching_reads) 
   BOOST_TEST((again.reference_geodesics == back.reference_geodesics));
   BOOST_TEST((again.samples == back.samples));
   BOOST_TEST((again.fiedler.feature == back.fiedler.feature));
+  BOOST_TEST(back.number_of_samples == d.samples.size());
+  BOOST_TEST(read_bytes(folder.file("again.isod")) == bytes);  // the sample count is kept
   BOOST_CHECK_THROW(write_descriptor(folder.file("full_again.isod"), back), Parameter_error);
   BOOST_TEST(!fs::exists(folder.file("full_again.isod")));
 

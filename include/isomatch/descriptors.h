@@ -47,6 +47,9 @@ struct Shape_descriptor {
   /// Positions of all samples Q in sampling order; the first `anchors` are the anchors. Read
   /// from a compact `.isod` file: the positions of the r reference points only (float32).
   std::vector<std::array<double, 3>> samples;
+  /// |Q|: samples.size(), except in a descriptor read from a compact `.isod` file, which keeps
+  /// the positions of the first r samples only
+  std::size_t number_of_samples = 0;
   std::size_t anchors = 0;
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
   double g_max = 0;                        ///< largest geodesic distance among Q (mesh units)
