@@ -300,22 +300,30 @@ void bind_descriptors(py::module_& m) {
       "Adds a Descriptor (made with the database's parameters), or a Mesh described with them, under its\n"
       "name or `name`; writes <folder>/<name>.isod atomically. Returns the descriptor added.")
       .def("query", [](const Descriptor_database& d, const py::handle& shape, std::size_t top, const std::string& method,
-                       unsigned threads) {
+                       unsigned threads, bool exact, std::size_t candidates) {
         const Matching_method matching = method_argument(method);
         const Descriptor_pointer query = descriptor_argument(shape, d.parameters());
+        Search_options search;
+        search.exact = exact;
+        search.candidates = candidates;
         std::vector<Ranked_shape> ranking;
         {
           py::gil_scoped_release release;
-          ranking = rank_database(*query, load_nonempty(d), matching, threads);
+          ranking = rank_database(*query, load_nonempty(d), matching, search, threads);
         }
         if (ranking.size() > top) ranking.resize(top);
         py::list result;
         for (const Ranked_shape& r : ranking) result.append(py::make_tuple(r.name, r.dissimilarity));
         return result;
       }, py::arg("shape"), py::arg("top") = 10, py::arg("method") = "bgm", py::arg("threads") = 1,
+      py::arg("exact") = false, py::arg("candidates") = Search_options::default_candidates,
       "The `top` database shapes nearest to a Descriptor or a Mesh (described with the database's\n"
       "parameters), as (name, dissimilarity) pairs, best first (isomatch::rank_database; `isomatch query`).\n"
-      "threads = 0 uses every core; the result does not depend on it.")
+      "threads = 0 uses every core; the result does not depend on it.\n"
+      "bgm and combined search in two stages unless exact=True: the `candidates` shapes nearest by FV\n"
+      "(for combined, FV and ShapeDNA combined) ranked by their exact dissimilarity; the values are exact,\n"
+      "the set of shapes ranked is the prefilter's (`isomatch query --candidates K`, `--exact`). fv and\n"
+      "shapedna always rank every shape. candidates >= len(database) gives the exhaustive ranking.")
       .def("distances", [](const Descriptor_database& d, const std::string& method, unsigned threads) {
         const Matching_method matching = method_argument(method);
         Eigen::MatrixXd matrix;

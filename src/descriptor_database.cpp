@@ -16,6 +16,7 @@
 #include <limits>
 #include <locale>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -463,6 +464,65 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
   for (std::size_t k = 0; k < database.size(); ++k) ranking[k] = {database[k].name, distances[k], k};
   std::stable_sort(ranking.begin(), ranking.end(),
                    [](const Ranked_shape& a, const Ranked_shape& b) { return a.dissimilarity < b.dissimilarity; });
+  return ranking;
+}
+
+bool is_two_stage_search(Matching_method method, const Search_options& options, std::size_t size) {
+  return !options.exact && (method == Matching_method::bipartite || method == Matching_method::combined) &&
+         options.candidates < size;
+}
+
+std::vector<std::size_t> smallest_positions(const std::vector<double>& values, std::size_t count) {
+  std::vector<std::size_t> positions(values.size());
+  std::iota(positions.begin(), positions.end(), std::size_t(0));
+  count = std::min(count, positions.size());
+  const auto before = [&](std::size_t a, std::size_t b) { return values[a] < values[b] || (values[a] == values[b] && a < b); };
+  std::partial_sort(positions.begin(), positions.begin() + static_cast<std::ptrdiff_t>(count), positions.end(), before);
+  positions.resize(count);
+  return positions;
+}
+
+std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std::vector<Shape_descriptor>& database,
+                                        Matching_method method, const Search_options& search, unsigned threads) {
+  if (search.candidates == 0) throw Parameter_error("the two-stage search needs at least 1 candidate, got 0");
+  if (!is_two_stage_search(method, search, database.size())) return rank_database(query, database, method, threads);
+  for (const Shape_descriptor& d : database) require_same_parameters(query, d);
+
+  // Stage 1, the prefilter: FV on uint16 features (what a Packed_database scans, so both
+  // searches keep the same candidates), shapes of other sizes by dissimilarity().
+  const std::size_t rq = query.number_of_references();
+  std::vector<double> prefilter(database.size(), 0.0);
+  std::vector<std::size_t> same, other;
+  for (std::size_t k = 0; k < database.size(); ++k) (database[k].number_of_references() == rq ? same : other).push_back(k);
+  if (!same.empty()) {
+    Fiedler_database features(static_cast<std::size_t>(query.fiedler.feature.size()), query.fiedler.block_size,
+                              Feature_storage::uint16);
+    features.reserve(same.size());
+    for (std::size_t k : same) features.push_back(database[k].fiedler);
+    std::vector<double> scan(same.size());
+    fiedler_scan(query.fiedler, features, scan.data(), threads);
+    for (std::size_t m = 0; m < same.size(); ++m) prefilter[same[m]] = scan[m];
+  }
+  parallel_items(other.size(), threads, [&](std::size_t m) {
+    prefilter[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
+  });
+  if (method == Matching_method::combined) {
+    const Eigen::VectorXd query_dna = shape_dna(query);
+    for (std::size_t k = 0; k < database.size(); ++k)
+      prefilter[k] = combined_dissimilarity(
+          prefilter[k], std::max(rq, database[k].number_of_references()), (shape_dna(database[k]) - query_dna).norm());
+  }
+
+  // Stage 2, the exact stage on the candidates, ranked as the exhaustive scan ranks.
+  const std::vector<std::size_t> candidates = smallest_positions(prefilter, search.candidates);
+  std::vector<Ranked_shape> ranking(candidates.size());
+  parallel_items(candidates.size(), threads, [&](std::size_t m) {
+    const std::size_t k = candidates[m];
+    ranking[m] = {database[k].name, dissimilarity(query, database[k], method), k};
+  });
+  std::sort(ranking.begin(), ranking.end(), [](const Ranked_shape& a, const Ranked_shape& b) {
+    return a.dissimilarity < b.dissimilarity || (a.dissimilarity == b.dissimilarity && a.index < b.index);
+  });
   return ranking;
 }
 

@@ -943,56 +943,13 @@ void Fiedler_database::push_back(const Fiedler_feature& feature) {
   ++m_size;
 }
 
-void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database,
-                  double* out_distances, unsigned threads) {
-  require_fits(query, database, "fiedler_scan");
-  const std::size_t stride = database.stride();
-  const std::size_t count = database.size();
+namespace {
+
+/// Runs scan_range(begin, end) over [0, count) split into `threads` contiguous ranges.
+template <typename Scan>
+void scan_in_ranges(std::size_t count, unsigned threads, const Scan& scan_range) {
   if (threads == 0) threads = all_cores();
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(count, 1)));
-
-  std::vector<float> float_query;
-  std::vector<std::uint16_t> fixed_query;
-  std::uint64_t fixed_query_sum = 0;
-  if (database.storage() == Feature_storage::float32) {
-    float_query.resize(2 * stride);
-    auto convert = [](double x) { return static_cast<float>(x); };
-    encode(query, false, stride, float_query.data(), convert);
-    encode(query, true, stride, float_query.data() + stride, convert);
-  } else {
-    fixed_query.resize(2 * stride);
-    auto convert = [](double x) { return to_fixed_point(x, "fiedler_scan"); };
-    encode(query, false, stride, fixed_query.data(), convert);
-    encode(query, true, stride, fixed_query.data() + stride, convert);
-    fixed_query_sum = std::accumulate(fixed_query.begin(), fixed_query.begin() + stride,
-                                      std::uint64_t(0));
-  }
-
-  auto scan_range = [&](std::size_t begin, std::size_t end) {
-    if (database.storage() == Feature_storage::float32) {
-      const float* rows = database.float_data();
-      for (std::size_t k = begin; k < end; ++k) {
-        double forward, reversed;
-        internal::l1_two_orders(float_query.data(), float_query.data() + stride,
-                                rows + k * stride, stride, &forward, &reversed);
-        out_distances[k] = std::min(forward, reversed);
-      }
-    } else {
-      // Exact integers: sum |q - x| = sum q + sum x - 2 sum min(q, x), with one min a term
-      // instead of two saturated subtractions and an or; the larger sum of minima is the
-      // smaller distance.
-      const std::uint16_t* rows = database.fixed_data();
-      const std::uint64_t* row_sums = database.fixed_sums();
-      for (std::size_t k = begin; k < end; ++k) {
-        std::uint64_t forward, reversed;
-        internal::sums_of_minima_two_orders(fixed_query.data(), fixed_query.data() + stride,
-                                            rows + k * stride, stride, &forward, &reversed);
-        const std::uint64_t distance = fixed_query_sum + row_sums[k] - 2 * std::max(forward, reversed);
-        out_distances[k] = static_cast<double>(distance) / fixed_point_scale;
-      }
-    }
-  };
-
   if (threads <= 1) {
     scan_range(0, count);
     return;
@@ -1007,6 +964,66 @@ void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database
   }
   scan_range(0, std::min(count, chunk));
   for (auto& worker : workers) worker.join();
+}
+
+}  // namespace
+
+Fiedler_rows_view Fiedler_database::fixed_view() const {
+  if (m_storage != Feature_storage::uint16)
+    throw Parameter_error("Fiedler_database::fixed_view: the database stores float32 values");
+  return {m_feature_length, m_block_size, m_stride, m_size, m_fixed.data(), m_fixed_sums.data()};
+}
+
+void fiedler_scan(const Fiedler_feature& query, const Fiedler_rows_view& view, double* out_distances,
+                  unsigned threads) {
+  if (query.block_size != view.block_size || static_cast<std::size_t>(query.feature.size()) != view.feature_length)
+    throw Parameter_error("fiedler_scan: a feature of " + std::to_string(query.feature.size()) +
+                          " values in blocks of " + std::to_string(query.block_size) + " for rows of " +
+                          std::to_string(view.feature_length) + " in blocks of " + std::to_string(view.block_size));
+  const std::size_t stride = view.stride;
+  if (stride != round_up(view.feature_length, 32))
+    throw Parameter_error("fiedler_scan: rows of stride " + std::to_string(stride) + " for features of " +
+                          std::to_string(view.feature_length) + " values (expected the length rounded up to 32)");
+  std::vector<std::uint16_t> fixed_query(2 * stride);
+  auto convert = [](double x) { return to_fixed_point(x, "fiedler_scan"); };
+  encode(query, false, stride, fixed_query.data(), convert);
+  encode(query, true, stride, fixed_query.data() + stride, convert);
+  const std::uint64_t fixed_query_sum =
+      std::accumulate(fixed_query.begin(), fixed_query.begin() + static_cast<std::ptrdiff_t>(stride), std::uint64_t(0));
+  // Exact integers: sum |q - x| = sum q + sum x - 2 sum min(q, x), with one min a term instead
+  // of two saturated subtractions and an or; the larger sum of minima is the smaller distance.
+  scan_in_ranges(view.count, threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      std::uint64_t forward, reversed;
+      internal::sums_of_minima_two_orders(fixed_query.data(), fixed_query.data() + stride, view.rows + k * stride,
+                                          stride, &forward, &reversed);
+      const std::uint64_t distance = fixed_query_sum + view.sums[k] - 2 * std::max(forward, reversed);
+      out_distances[k] = static_cast<double>(distance) / fixed_point_scale;
+    }
+  });
+}
+
+void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database,
+                  double* out_distances, unsigned threads) {
+  require_fits(query, database, "fiedler_scan");
+  if (database.storage() == Feature_storage::uint16) {
+    fiedler_scan(query, database.fixed_view(), out_distances, threads);
+    return;
+  }
+  const std::size_t stride = database.stride();
+  std::vector<float> float_query(2 * stride);
+  auto convert = [](double x) { return static_cast<float>(x); };
+  encode(query, false, stride, float_query.data(), convert);
+  encode(query, true, stride, float_query.data() + stride, convert);
+  const float* rows = database.float_data();
+  scan_in_ranges(database.size(), threads, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      double forward, reversed;
+      internal::l1_two_orders(float_query.data(), float_query.data() + stride, rows + k * stride, stride, &forward,
+                              &reversed);
+      out_distances[k] = std::min(forward, reversed);
+    }
+  });
 }
 
 }  // namespace isomatch

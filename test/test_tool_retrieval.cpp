@@ -11,6 +11,7 @@
 #include <isomatch/retrieval_evaluation.h>
 #include <isomatch/shape_generators.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -441,8 +442,10 @@ BOOST_AUTO_TEST_CASE(query_ranks_the_database) {
   for (const char* method : {"bgm", "fv", "shapedna", "combined"}) {
     const Result r = w.run("query " + quoted(db) + " " + isod(db, "rolled_strip") + " --method " + method + " --json");
     BOOST_TEST(r.code == 0);
-    BOOST_TEST(matches(r.out, R"(\{"method": ")" + std::string(method) + R"(", "query": "rolled_strip", "results": \[)" +
-                                  result + "(?:, " + result + R"()*\]\}\n)"));
+    // The default K (1000) exceeds the 5 shapes: the search is the exhaustive one.
+    BOOST_TEST(matches(r.out, R"(\{"method": ")" + std::string(method) +
+                                  R"(", "query": "rolled_strip", "search": "exact", "candidates": null, "shapes": 5, )"
+                                  R"("results": \[)" + result + "(?:, " + result + R"()*\]\}\n)"));
     // Every shape once, best first: the query itself at 0.
     std::vector<double> values;
     const std::regex one(R"("dissimilarity": ()" + number + ")");
@@ -460,6 +463,50 @@ BOOST_AUTO_TEST_CASE(query_ranks_the_database) {
     BOOST_TEST(std::distance(std::sregex_iterator(top.out.begin(), top.out.end(), one), std::sregex_iterator()) == 2);
     BOOST_TEST(mesh.out == top.out);
   }
+}
+
+BOOST_AUTO_TEST_CASE(query_exact_and_two_stage) {
+  const Workspace& w = workspace();
+  const std::string db = shared_database();
+  const std::string query = "query " + quoted(db) + " " + isod(db, "rolled_strip");
+  const std::regex one(R"re("name": "([a-z_]+)", "dissimilarity": ()re" + number + ")");
+  auto results = [&](const std::string& out) {
+    std::vector<std::pair<std::string, std::string>> list;
+    for (auto it = std::sregex_iterator(out.begin(), out.end(), one); it != std::sregex_iterator(); ++it)
+      list.emplace_back((*it)[1], (*it)[2]);
+    return list;
+  };
+  for (const char* method : {"bgm", "combined", "fv", "shapedna"}) {
+    const std::string with_method = query + " --method " + method;
+    const Result exact = w.run(with_method + " --exact --json");
+    const Result text = w.run(with_method + " --exact");
+    BOOST_TEST(exact.code == 0);
+    BOOST_TEST(exact.out.find(R"("search": "exact", "candidates": null)") != std::string::npos);
+    // --exact prints what query printed before the two-stage search existed: no search line.
+    BOOST_TEST(text.out.rfind("query rolled_strip (" + std::string(method) + ") against 5 shapes of " + db + "\n", 0) == 0);
+    // K >= the database: the exhaustive ranking, to the printed bit.
+    BOOST_TEST(w.run(with_method + " --json").out == exact.out);
+    BOOST_TEST(w.run(with_method + " --candidates 5 --json").out == exact.out);
+    const Result two = w.run(with_method + " --candidates 2 --json");
+    BOOST_TEST(two.code == 0);
+    const bool has_exact_stage = std::string(method) == "bgm" || std::string(method) == "combined";
+    if (has_exact_stage) {
+      // Two shapes, each with its exact dissimilarity (the same digits as in the exhaustive run).
+      BOOST_TEST(two.out.find(R"("search": "two_stage", "candidates": 2, "shapes": 5)") != std::string::npos);
+      const auto all = results(exact.out), kept = results(two.out);
+      BOOST_TEST(kept.size() == 2u);
+      for (const auto& entry : kept) BOOST_TEST((std::find(all.begin(), all.end(), entry) != all.end()));
+      BOOST_TEST(kept.front().first == "rolled_strip");
+      BOOST_TEST(w.run(with_method + " --candidates 2").out.find("two-stage search: the 2 FV-nearest shapes") !=
+                 std::string::npos);
+      // --top beyond the candidates cannot be honoured.
+      BOOST_TEST(w.run(with_method + " --candidates 2 --top 3").code == 2);
+    } else {
+      BOOST_TEST(two.out == exact.out);  // fv and shapedna are exhaustive scans whatever K
+    }
+  }
+  BOOST_TEST(w.run(query + " --exact --candidates 3").code == 2);
+  BOOST_TEST(w.run(query + " --candidates 0").code == 2);
 }
 
 BOOST_AUTO_TEST_CASE(query_errors) {

@@ -395,17 +395,33 @@ int run_match(int argc, char** argv) {
   return exit_success;
 }
 
+/// --exact and --candidates K of query: the library's Search_options.
+Search_options search_argument(const Arguments& args) {
+  Search_options search;
+  search.exact = args.flag("exact");
+  search.candidates = static_cast<std::size_t>(
+      args.integer("candidates", static_cast<long>(Search_options::default_candidates), 1, 1000000000));
+  if (search.exact && args.has("candidates"))
+    throw Usage_error("--exact ranks every shape; --candidates K is for the two-stage search (give one or the other)");
+  return search;
+}
+
 int run_query(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "strict"}, {"method", "top", "jobs"});
+  Arguments args(argc, argv, 1, {"json", "strict", "exact"}, {"method", "top", "jobs", "candidates"});
   args.expect_positional(2, 2, "a database folder and a mesh or .isod file");
   const Matching_method method = method_argument(args);
   const long top = args.integer("top", 1000000000, 1, 1000000000);
+  const Search_options search = search_argument(args);
   const unsigned jobs = jobs_argument(args);
   const std::string folder = args.positional()[0], query_path = args.positional()[1];
   const Descriptor_database database = Descriptor_database::open(folder);
   const std::vector<Shape_descriptor> descriptors = load_database(database);
+  const bool two_stage = is_two_stage_search(method, search, descriptors.size());
+  if (two_stage && args.has("top") && static_cast<std::size_t>(top) > search.candidates)
+    throw Usage_error("--top " + std::to_string(top) + " is more than the " + std::to_string(search.candidates) +
+                      " candidates the two-stage search ranks: raise --candidates or give --exact");
   const Shape_descriptor query = descriptor_argument(args, query_path, database.parameters());
-  std::vector<Ranked_shape> ranking = rank_database(query, descriptors, method, jobs);
+  std::vector<Ranked_shape> ranking = rank_database(query, descriptors, method, search, jobs);
   if (static_cast<unsigned long>(top) < ranking.size()) ranking.resize(static_cast<std::size_t>(top));
 
   if (args.flag("json")) {
@@ -413,6 +429,11 @@ int run_query(int argc, char** argv) {
     json.begin_object()
         .key("method").value(matching_method_name(method))
         .key("query").value(query.name)
+        .key("search").value(two_stage ? "two_stage" : "exact")
+        .key("candidates");
+    if (two_stage) json.value(std::uint64_t(search.candidates));
+    else json.null();
+    json.key("shapes").value(std::uint64_t(descriptors.size()))
         .key("results").begin_array();
     for (const Ranked_shape& r : ranking)
       json.begin_object().key("name").value(r.name).key("dissimilarity").value(r.dissimilarity).end_object();
@@ -420,8 +441,11 @@ int run_query(int argc, char** argv) {
     json.finish();
   } else {
     std::cout << "query " << query.name << " (" << matching_method_name(method) << ") against " << descriptors.size()
-              << " shapes of " << folder << "\n"
-              << std::setprecision(8);
+              << " shapes of " << folder;
+    if (two_stage)
+      std::cout << ", two-stage search: the " << search.candidates << " FV-nearest shapes ranked by "
+                << matching_method_name(method);
+    std::cout << "\n" << std::setprecision(8);
     for (std::size_t k = 0; k < ranking.size(); ++k)
       std::cout << std::setw(5) << k + 1 << "  " << std::left << std::setw(24) << ranking[k].name << std::right << " "
                 << ranking[k].dissimilarity << "\n";

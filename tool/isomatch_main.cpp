@@ -39,8 +39,10 @@ const Command commands[] = {
      "or .isod files (seconds: the matching only, not the extraction); FILE gets the BGM pairs as CSV "
      "reference_a,reference_b,cost,ax,ay,az,bx,by,bz (PSSD rows, their L1 cost, the two reference points)"},
     {"query", isomatch::tool::run_query,
-     "query DB_DIR MESH|ISOD [--method bgm|fv|shapedna|combined] [--top K] [--jobs N] [--json]: database shapes ranked by "
-     "dissimilarity (a mesh is described with the database's settings)"},
+     "query DB_DIR MESH|ISOD [--method bgm|fv|shapedna|combined] [--top N] [--candidates K | --exact] [--jobs N] "
+     "[--json]: database shapes ranked by dissimilarity (a mesh is described with the database's settings); bgm and "
+     "combined search in two stages by default: the K shapes nearest by FV (default K = 1000) ranked by their exact "
+     "dissimilarity; --exact ranks every shape (fv and shapedna always do)"},
     {"distances", isomatch::tool::run_distances,
      "distances DB_DIR -o MATRIX.csv [--method bgm|fv|shapedna|combined] [--jobs N] [--json]: all-pairs dissimilarity matrix"},
     {"evaluate", isomatch::tool::run_evaluate,

@@ -259,7 +259,8 @@ struct Ranked_shape {
   std::size_t index = 0;     ///< its position in the database vector
 };
 
-/// The shapes of a database ranked by dissimilarity to a query: ascending dissimilarity, ties
+/// The shapes of a database ranked by dissimilarity to a query, by the exhaustive scan (the
+/// overload with Search_options searches in two stages by default): ascending dissimilarity, ties
 /// by increasing position in `database` (so the ranking is deterministic). A database shape
 /// equal to the query (e.g. the query's own descriptor) is not removed: it comes first, at 0.
 ///  - BGM, ShapeDNA, combined: dissimilarity(query, database[k], method) for every k.
@@ -279,6 +280,64 @@ struct Ranked_shape {
 ///         query's
 std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std::vector<Shape_descriptor>& database,
                                         Matching_method method, unsigned threads = 1);
+
+/// How rank_database() (and rank_packed_database()) search: the exhaustive scan, or a two-stage
+/// search that ranks only the shapes a cheap prefilter finds nearest.
+///
+/// Two-stage search, for Matching_method::bipartite and Matching_method::combined (the methods
+/// that solve an assignment problem per shape, about 190 us at r = 100):
+///  1. prefilter: the FV dissimilarity of the query to every database shape (fiedler_scan() of
+///     uint16 features, about 0.3 us a shape; for combined, combined_dissimilarity() of the FV
+///     value and the ShapeDNA distance); the `candidates` shapes of smallest prefilter value
+///     (ties by position) are kept;
+///  2. exact stage: the method's own dissimilarity() to each candidate, and the candidates
+///     ranked by it.
+/// What is exact: every dissimilarity returned is the method's exact value (the number the
+/// exhaustive scan gives for that shape, to the bit), and the candidates are ranked by it. What
+/// is approximate: which shapes are ranked. A shape the prefilter does not keep is missing from
+/// the result, and if it would have ranked among the first ones, a later shape takes its place.
+/// The default of `candidates` was chosen so that the first 10 shapes are those of the
+/// exhaustive scan in at least 95% of the cases on TOSCA queries (doc/results.md, "Queries at
+/// scale").
+/// Matching_method::fiedler and Matching_method::shape_dna are themselves cheap scans: they are
+/// always searched exhaustively, whatever these options.
+struct Search_options {
+  /// The default number of candidates of the two-stage search.
+  static constexpr std::size_t default_candidates = 1000;
+  /// true: the exhaustive scan, the method's dissimilarity to every shape; false (the default):
+  /// the two-stage search for bgm and combined.
+  bool exact = false;
+  /// K, the number of shapes the exact stage ranks (>= 1). With K >= the database size the
+  /// two-stage search is the exhaustive scan, to the bit.
+  std::size_t candidates = default_candidates;
+};
+
+/// Whether `options` make rank_database() run the two-stage search for `method` on a database of
+/// `size` shapes: not exact, a method with an exact stage (bgm, combined), and fewer candidates
+/// than shapes. What `isomatch query` reports as its "search".
+bool is_two_stage_search(Matching_method method, const Search_options& options, std::size_t size);
+
+/// The shapes of a database ranked by dissimilarity to a query, searched as `search` says
+/// (see Search_options): the exhaustive ranking of rank_database(query, database, method,
+/// threads) when the search is exhaustive, otherwise the `search.candidates` shapes the prefilter
+/// keeps, ranked by their exact dissimilarity (ascending, ties by position in `database`).
+///
+/// @param query the query's descriptor
+/// @param database the database shapes, made with the query's parameters
+/// @param method the matching
+/// @param search exhaustive or two-stage, and the number of candidates
+/// @param threads number of threads; 0 = all hardware threads; the result does not depend on it
+/// @return database.size() entries (exhaustive) or min(candidates, database.size()) (two-stage),
+///         best first
+/// @throws Parameter_error if search.candidates is 0
+/// @throws Input_error as rank_database(), and (combined) naming a shape that stores too few
+///         eigenvalues
+std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std::vector<Shape_descriptor>& database,
+                                        Matching_method method, const Search_options& search, unsigned threads = 1);
+
+/// The candidates of a two-stage search from prefilter values: the positions of the `count`
+/// smallest values, ties by position, in that order (a partial sort: O(n log count)).
+std::vector<std::size_t> smallest_positions(const std::vector<double>& values, std::size_t count);
 
 }  // namespace isomatch
 

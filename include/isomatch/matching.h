@@ -259,6 +259,20 @@ enum class Feature_storage {
   uint16
 };
 
+/// Uint16 feature rows held elsewhere, e.g. in a memory-mapped Packed_database file: the layout
+/// of a Fiedler_database of Feature_storage::uint16 (`count` rows of `stride` values, L =
+/// feature_length values then zero padding, and the plain sum of each row), without owning it.
+/// The same scan runs over both, so a memory-mapped database gives the distances of an
+/// in-memory one to the bit.
+struct Fiedler_rows_view {
+  std::size_t feature_length = 0;      ///< L = r * d
+  std::size_t block_size = 0;          ///< d
+  std::size_t stride = 0;              ///< L rounded up to 32
+  std::size_t count = 0;               ///< number of rows
+  const std::uint16_t* rows = nullptr; ///< count * stride values
+  const std::uint64_t* sums = nullptr; ///< count row sums
+};
+
 /// A database of Fiedler feature vectors of one length L = r * d, stored contiguously (one row
 /// of `stride()` values per shape, the padding zero) in the chosen number format, for scans that
 /// read each database vector once. At r = 100, B = 20 a shape takes 4.8 KB in uint16 and
@@ -294,6 +308,9 @@ class Fiedler_database {
   const float* float_data() const { return m_float.empty() ? nullptr : m_float.data(); }
   /// Stored rows, uint16 storage (nullptr otherwise).
   const std::uint16_t* fixed_data() const { return m_fixed.empty() ? nullptr : m_fixed.data(); }
+  /// The stored rows as a Fiedler_rows_view, uint16 storage.
+  /// @throws Parameter_error for float32 storage
+  Fiedler_rows_view fixed_view() const;
   /// Sum of the values of each stored row, uint16 storage (nullptr otherwise).
   const std::uint64_t* fixed_sums() const {
     return m_fixed_sums.empty() ? nullptr : m_fixed_sums.data();
@@ -325,6 +342,18 @@ class Fiedler_database {
 ///         outside [0, 1]
 void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database,
                   double* out_distances, unsigned threads = 1);
+
+/// fiedler_scan() over uint16 rows held elsewhere (see Fiedler_rows_view): the same kernel and
+/// the same numbers as a Fiedler_database of Feature_storage::uint16 holding those rows.
+/// @param query feature of the query shape, of length rows.feature_length and block size
+///        rows.block_size
+/// @param rows the rows; rows.stride must be rows.feature_length rounded up to 32
+/// @param out_distances array of rows.count values, written
+/// @param threads as fiedler_scan()
+/// @throws Parameter_error if the query does not fit the rows, the stride is not the padded
+///         length, or a query value is outside [0, 1]
+void fiedler_scan(const Fiedler_feature& query, const Fiedler_rows_view& rows, double* out_distances,
+                  unsigned threads = 1);
 
 }  // namespace isomatch
 

@@ -321,6 +321,34 @@ def test_database_equals_the_tool(meshes, tool, tmp_path):
     assert isomatch.Database(tmp_path / "python_db").parameters == db.parameters
 
 
+def test_query_exact_and_candidates_equal_the_tool(meshes, tool, tmp_path):
+    tool("index", *meshes.values(), "-o", tmp_path / "db", *SMALL_OPTIONS)
+    db = isomatch.Database(tmp_path / "db")
+    shape = db.load("torus_bumpy")
+    n = len(db)
+    for method in ("bgm", "combined"):
+        exact = db.query(shape, top=n, method=method, exact=True)
+        # Candidates >= the database: the exhaustive ranking, to the bit.
+        assert db.query(shape, top=n, method=method, candidates=n) == exact
+        assert db.query(shape, top=n, method=method) == exact  # the default K exceeds 6 shapes
+        # Fewer candidates: K shapes, each with its exact dissimilarity, ranked by it.
+        two_stage = db.query(shape, top=n, method=method, candidates=3)
+        assert len(two_stage) == 3 and two_stage[0] == ("torus_bumpy", 0.0)
+        assert set(two_stage) <= set(exact)
+        assert [d for _, d in two_stage] == sorted(d for _, d in two_stage)
+        output = tool("query", tmp_path / "db", tmp_path / "db" / "torus_bumpy.isod", "--method", method,
+                      "--candidates", 3, "--json").stdout
+        expected = json.loads(output)
+        assert expected["search"] == "two_stage" and expected["candidates"] == 3
+        assert two_stage == [(r["name"], r["dissimilarity"]) for r in expected["results"]]
+        expected = json.loads(tool("query", tmp_path / "db", tmp_path / "db" / "torus_bumpy.isod", "--method", method,
+                                   "--exact", "--json").stdout)
+        assert expected["search"] == "exact" and expected["candidates"] is None
+        assert exact == [(r["name"], r["dissimilarity"]) for r in expected["results"]]
+    with pytest.raises(isomatch.ParameterError, match="at least 1 candidate"):
+        db.query(shape, candidates=0)
+
+
 def test_evaluate_equals_the_tool(meshes, tool, tmp_path):
     tool("index", *meshes.values(), "-o", tmp_path / "db", *SMALL_OPTIONS)
     tool("distances", tmp_path / "db", "-o", tmp_path / "m.csv")
