@@ -20,6 +20,10 @@ foreach(source ${ISOMATCH_TEST_SOURCES})
     add_dependencies(${name} isomatch_benchmark)
     target_compile_definitions(${name} PRIVATE ISOMATCH_BENCHMARK="$<TARGET_FILE:isomatch_benchmark>")
   endif()
+  if(name STREQUAL "test_packed_database" AND TARGET isomatch_scale_benchmark)
+    add_dependencies(${name} isomatch_scale_benchmark)  # --check FILE: the exit code of a damaged file
+    target_compile_definitions(${name} PRIVATE ISOMATCH_SCALE_BENCHMARK="$<TARGET_FILE:isomatch_scale_benchmark>")
+  endif()
   set(selection)
   if(ISOMATCH_SANITIZE AND (name STREQUAL "test_shape_generators" OR name STREQUAL "test_tool_benchmark"))
     # Instrumented, meshing synthetic databases with CGAL's surface mesher takes over ten minutes

@@ -12,9 +12,11 @@
 #include <isomatch/shape_generators.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "test_support.h"
@@ -80,8 +82,18 @@ void require_equal(const std::vector<Ranked_shape>& a, const std::vector<Ranked_
   }
 }
 
+fs::path temporary_root() { return fs::temp_directory_path() / ("isomatch_test_packed_" + std::to_string(::getpid())); }
+
+/// Removes the suite's temporary files when it ends.
+struct Remove_temporary_files {
+  ~Remove_temporary_files() {
+    std::error_code error;
+    fs::remove_all(temporary_root(), error);
+  }
+};
+
 std::string temporary_folder(const std::string& name) {
-  const fs::path folder = fs::temp_directory_path() / ("isomatch_test_packed_" + std::to_string(::getpid())) / name;
+  const fs::path folder = temporary_root() / name;
   fs::remove_all(folder);
   fs::create_directories(folder);
   return folder.string();
@@ -106,6 +118,8 @@ std::string input_error_of(F f) {
 }
 
 }  // namespace
+
+BOOST_TEST_GLOBAL_FIXTURE(Remove_temporary_files);
 
 // ---------------------------------------------------------------------------------------------
 // Two-stage search in memory
@@ -307,3 +321,30 @@ BOOST_AUTO_TEST_CASE(an_unfinished_writer_leaves_nothing) {
   BOOST_TEST(std::distance(fs::directory_iterator(folder), fs::directory_iterator()) == 1);
   BOOST_CHECK_THROW(Packed_database_writer(folder + "/no/such/folder/x.isop", d[0].parameters, 20, 1), Input_error);
 }
+
+#ifdef ISOMATCH_SCALE_BENCHMARK
+BOOST_AUTO_TEST_CASE(the_scale_benchmark_checks_a_file_and_names_a_damaged_one) {
+  const auto& d = shapes();
+  const std::string folder = temporary_folder("check");
+  const std::string good = write_packed(folder + "/good.isop", d);
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string truncated = folder + "/truncated.isop";
+  std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() - 64);
+  auto check = [&](const std::string& path, std::string* err) {
+    const std::string err_path = folder + "/stderr.txt";
+    const int status = std::system(("'" + std::string(ISOMATCH_SCALE_BENCHMARK) + "' --check '" + path + "' > /dev/null 2> '" +
+                                    err_path + "'").c_str());
+    std::ifstream in(err_path);
+    err->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  std::string err;
+  BOOST_TEST(check(good, &err) == 0);
+  BOOST_TEST(check(truncated, &err) == 1);
+  BOOST_TEST(err.find(truncated + ": truncated or damaged packed database") != std::string::npos, err);
+}
+#endif
