@@ -35,6 +35,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -178,6 +179,9 @@ std::vector<std::size_t> two_stage_top(const std::vector<double>& prefilter, con
 /// queries: recall[(prefilter, method)][K] = values summed over queries.
 struct Recall_table {
   std::map<std::string, std::map<std::size_t, double>> sum;
+  /// The 10th dissimilarity of the two-stage search over that of the exhaustive one (>= 1): how
+  /// much farther the shapes returned in place of the missed ones are.
+  std::map<std::string, std::map<std::size_t, double>> tenth_ratio;
   std::size_t queries = 0;
 
   void add(const std::map<std::string, std::vector<double>>& prefilters, const std::map<std::string, std::vector<double>>& exact,
@@ -187,22 +191,31 @@ struct Recall_table {
       const std::vector<std::size_t> truth = smallest_positions(values, 10);
       for (const auto& [prefilter, filter_values] : prefilters)
         for (std::size_t k : sweep)
-          if (k <= values.size())
-            sum[method + " <- " + prefilter][k] += recall_at_10(truth, two_stage_top(filter_values, values, k));
+          if (k <= values.size()) {
+            const std::vector<std::size_t> found = two_stage_top(filter_values, values, k);
+            sum[method + " <- " + prefilter][k] += recall_at_10(truth, found);
+            const double exhaustive_tenth = values[truth.back()], two_stage_tenth = values[found.back()];
+            tenth_ratio[method + " <- " + prefilter][k] +=
+                exhaustive_tenth > 0 ? two_stage_tenth / exhaustive_tenth : 1.0;
+          }
     }
   }
 
   void print(const std::string& title) const {
-    std::cout << "\n### recall@10 of the two-stage search against the exhaustive one: " << title << " (" << queries
-              << " queries)\n\n| exact method <- prefilter |";
+    print(sum, "recall@10 of the two-stage search against the exhaustive one: " + title);
+    print(tenth_ratio, "mean ratio of the 10th dissimilarity, two-stage / exhaustive: " + title);
+  }
+
+  void print(const std::map<std::string, std::map<std::size_t, double>>& values, const std::string& title) const {
+    std::cout << "\n### " << title << " (" << queries << " queries)\n\n| exact method <- prefilter |";
     std::set<std::size_t> ks;
-    for (const auto& row : sum)
+    for (const auto& row : values)
       for (const auto& entry : row.second) ks.insert(entry.first);
     for (std::size_t k : ks) std::cout << " K=" << k << " |";
     std::cout << "\n|---|";
     for (std::size_t k = 0; k < ks.size(); ++k) std::cout << "---|";
     std::cout << "\n";
-    for (const auto& [name, row] : sum) {
+    for (const auto& [name, row] : values) {
       std::cout << "| " << name << " |";
       for (std::size_t k : ks) {
         const auto it = row.find(k);
@@ -357,7 +370,9 @@ int run(const Options& options) {
   for (const auto& [size, count] : options.recall) {
     const Packed_database packed = Packed_database::open(packed_path(options, size));
     const Fiedler_rows_view rows = packed.fiedler_rows();
-    Recall_table table;
+    // Also without the query's own copies (source = the query): its nearest shapes are then
+    // copies of other real shapes, as in part 1, but among `size` shapes.
+    Recall_table table, others;
     const std::vector<std::size_t> recall_queries = query_positions(real.size(), count);
     const Clock::time_point start = Clock::now();
     for (std::size_t q : recall_queries) {
@@ -382,9 +397,13 @@ int run(const Options& options) {
       for (std::size_t m = 0; m < std::min<std::size_t>(10, fast.size()); ++m) found.push_back(fast[m].index);
       if (found != two_stage_top(fv, bgm, options.candidates))
         throw Error("the library's two-stage search and the benchmark's disagree on " + real[q].name);
+      for (std::size_t k = q; k < size; k += real.size())
+        fv[k] = dna[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();
+      others.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
     }
     table.print(std::to_string(size) + " perturbed shapes, the real shapes as queries (ground truth: exhaustive BGM, " +
                 std::to_string(options.ground_truth_jobs) + " threads, " + std::to_string(seconds_since(start)) + " s)");
+    others.print(std::to_string(size) + " perturbed shapes without the query's own copies (the same queries)");
   }
 
   // 4. Peers, on the smallest database.
