@@ -296,9 +296,12 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
 /// exhaustive scan gives for that shape, to the bit), and the candidates are ranked by it. What
 /// is approximate: which shapes are ranked. A shape the prefilter does not keep is missing from
 /// the result, and if it would have ranked among the first ones, a later shape takes its place.
-/// The default of `candidates` was chosen so that the first 10 shapes are those of the
-/// exhaustive scan in at least 95% of the cases on TOSCA queries (doc/results.md, "Queries at
-/// scale").
+/// The default of `candidates` was chosen by measurement (doc/results.md, "Queries at scale"):
+/// TOSCA queries against a million perturbed TOSCA shapes find the exhaustive first 10 (recall
+/// 1.000), and databases of up to 1,000 shapes are searched exhaustively. Where a database holds
+/// many shapes nearly equidistant from the query and no near copy of it, two-stage bgm misses
+/// most of BGM's exact first 10 (recall 0.37 there, the shapes returned 3% farther); combined
+/// does not (1.000).
 /// Matching_method::fiedler and Matching_method::shape_dna are themselves cheap scans: they are
 /// always searched exhaustively, whatever these options.
 struct Search_options {
