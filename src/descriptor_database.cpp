@@ -93,12 +93,14 @@ Fiedler_feature truncated_fiedler_feature(const Shape_descriptor& d, std::size_t
 /// features of the first min(r_a, r_b) rows on the scale of max(r_a, r_b) pairs.
 double sorted_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
   const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
-  auto feature = [](const Shape_descriptor& d, std::size_t r) {
-    if (r == d.number_of_references() && d.sorted_feature.size() == d.pssd.size()) return d.sorted_feature;
-    return sorted_pssd_feature(d.pssd.topRows(static_cast<Eigen::Index>(r)));
-  };
   const std::size_t r = std::min(ra, rb);
-  return sorted_pssd_dissimilarity(feature(a, r), feature(b, r)) * size_scale(ra, rb);
+  // The stored feature when it is the one of r rows (the usual case, no copy), else computed.
+  Eigen::VectorXd computed_a, computed_b;
+  auto feature = [r](const Shape_descriptor& d, Eigen::VectorXd& computed) -> const Eigen::VectorXd& {
+    if (r == d.number_of_references() && d.sorted_feature.size() == d.pssd.size()) return d.sorted_feature;
+    return computed = sorted_pssd_feature(d.pssd.topRows(static_cast<Eigen::Index>(r)));
+  };
+  return sorted_pssd_dissimilarity(feature(a, computed_a), feature(b, computed_b)) * size_scale(ra, rb);
 }
 
 /// FV of two shapes with different numbers of reference points, from their truncated features.
@@ -257,12 +259,12 @@ bool Descriptor_database::contains(const std::string& name) const {
 Shape_descriptor Descriptor_database::load(const std::string& name) const {
   if (!is_valid_name(name)) throw Input_error(m_folder + ": '" + name + "' is not a valid shape name");
   const std::string file = path(name);
-  const std::uint32_t version = read_isod_version(file);
+  std::uint32_t version = 0;
+  Shape_descriptor descriptor = read_descriptor(file, &version);  // one read: the version comes with it
   if (version != static_cast<std::uint32_t>(m_isod_version))
     throw Input_error(file + ": .isod format version " + std::to_string(version) + " in a database of " +
                       isod_version_name(m_isod_version) + " files (version " +
                       std::to_string(static_cast<std::uint32_t>(m_isod_version)) + ")");
-  Shape_descriptor descriptor = read_descriptor(file);
   if (descriptor.name != name)
     throw Input_error(file + ": holds the descriptor of '" + descriptor.name + "', not of '" + name + "'");
   if (descriptor.parameters != m_parameters)

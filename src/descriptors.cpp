@@ -404,13 +404,19 @@ bool histogram_counts(const double* row, int bins, std::uint32_t& total, std::ve
   }
 }
 
-/// Whether every PSSD row is a histogram of counts (see histogram_counts()) followed by two real
-/// columns: then the compact layout stores the PSSD as counts, else as f64.
-bool pssd_is_histograms(const Descriptor_matrix& pssd, int bins) {
-  std::vector<std::uint16_t> counts;
-  std::uint32_t total = 0;
-  for (Eigen::Index i = 0; i < pssd.rows(); ++i)
-    if (!histogram_counts(&pssd(i, 0), bins, total, counts)) return false;
+/// Every PSSD row's total and counts, row by row (histogram_counts()), if every row is a
+/// histogram of counts followed by two real columns: then the compact layout stores the PSSD as
+/// counts, else (false) as f64.
+bool pssd_histogram_counts(const Descriptor_matrix& pssd, int bins, std::vector<std::uint32_t>& totals,
+                           std::vector<std::uint16_t>& counts) {
+  if (pssd.cols() != bins + 4LL) return false;
+  std::vector<std::uint16_t> row_counts;
+  for (Eigen::Index i = 0; i < pssd.rows(); ++i) {
+    std::uint32_t total = 0;
+    if (!histogram_counts(&pssd(i, 0), bins, total, row_counts)) return false;
+    totals.push_back(total);
+    counts.insert(counts.end(), row_counts.begin(), row_counts.end());
+  }
   return true;
 }
 
@@ -465,15 +471,16 @@ void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
                           "each with its sample position)");
   w.u32(static_cast<std::uint32_t>(r));
   w.u32(static_cast<std::uint32_t>(cols));
-  const bool counts_encoding = static_cast<long long>(cols) == bins + 4LL && pssd_is_histograms(d.pssd, bins);
+  std::vector<std::uint32_t> totals;
+  std::vector<std::uint16_t> counts;
+  const bool counts_encoding = pssd_histogram_counts(d.pssd, bins, totals, counts);
   w.u8(counts_encoding ? histogram_counts_encoding : f64_encoding);
   if (counts_encoding) {
-    std::vector<std::uint16_t> counts;
-    std::uint32_t total = 0;
+    const std::size_t row_bins = static_cast<std::size_t>(bins);
     for (Eigen::Index i = 0; i < d.pssd.rows(); ++i) {
-      histogram_counts(&d.pssd(i, 0), bins, total, counts);
-      w.u16(static_cast<std::uint16_t>(total));
-      for (std::uint16_t c : counts) w.u16(c);
+      const std::size_t row = static_cast<std::size_t>(i);
+      w.u16(static_cast<std::uint16_t>(totals[row]));
+      for (std::size_t b = 0; b < row_bins; ++b) w.u16(counts[row * row_bins + b]);
       for (int c = bins + 2; c < bins + 4; ++c) {
         const double v = std::min(std::max(d.pssd(i, c), 0.0), 1.0);
         w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
@@ -680,11 +687,12 @@ std::uint32_t read_isod_version(const std::string& path) {
   return checked_isod_version(path, header, static_cast<std::size_t>(in.gcount()));
 }
 
-Shape_descriptor read_descriptor(const std::string& path) {
+Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* file_version) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Input_error(path + ": cannot open the descriptor file");
   const std::vector<unsigned char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::uint32_t version = checked_isod_version(path, data.data(), data.size());
+  if (file_version) *file_version = version;
   boost::crc_32_type crc;
   crc.process_bytes(data.data(), data.size() - 4);
   Byte_reader tail(path, data.data() + data.size() - 4, 4);

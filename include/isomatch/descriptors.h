@@ -189,7 +189,8 @@ void write_descriptor(const std::string& path, const Shape_descriptor& descripto
 /// the file if it is missing, truncated, corrupted (checksum), of another format version, or
 /// holds inconsistent sizes, non-finite values, or PSSD values or normalized reference geodesic
 /// distances outside [0, 1].
-Shape_descriptor read_descriptor(const std::string& path);
+/// @param version if not null, receives the file's `.isod` format version
+Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* version = nullptr);
 
 /// The `.isod` format version of a file (its bytes 4 to 7), without reading the rest.
 /// @throws Input_error naming the file if it cannot be read or is not a `.isod` file
