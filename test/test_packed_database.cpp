@@ -23,6 +23,7 @@
 
 namespace fs = std::filesystem;
 using namespace isomatch;
+using namespace isomatch::test_support;
 
 namespace {
 
@@ -257,11 +258,7 @@ BOOST_AUTO_TEST_CASE(a_damaged_or_truncated_packed_database_is_refused_naming_th
   const auto& d = shapes();
   const std::string folder = temporary_folder("damaged");
   const std::string good = write_packed(folder + "/good.isop", d);
-  std::string bytes;
-  {
-    std::ifstream in(good, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string bytes = read_bytes(good);
   auto written = [&](const std::string& name, const std::string& content) {
     const std::string path = folder + "/" + name;
     std::ofstream(path, std::ios::binary) << content;
@@ -327,24 +324,15 @@ BOOST_AUTO_TEST_CASE(the_scale_benchmark_checks_a_file_and_names_a_damaged_one) 
   const auto& d = shapes();
   const std::string folder = temporary_folder("check");
   const std::string good = write_packed(folder + "/good.isop", d);
-  std::string bytes;
-  {
-    std::ifstream in(good, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string bytes = read_bytes(good);
   const std::string truncated = folder + "/truncated.isop";
   std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() - 64);
-  auto check = [&](const std::string& path, std::string* err) {
-    const std::string err_path = folder + "/stderr.txt";
-    const int status = std::system(("'" + std::string(ISOMATCH_SCALE_BENCHMARK) + "' --check '" + path + "' > /dev/null 2> '" +
-                                    err_path + "'").c_str());
-    std::ifstream in(err_path);
-    err->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto check = [&](const std::string& path) {
+    return run_command(ISOMATCH_SCALE_BENCHMARK, "--check " + quoted(path), folder);
   };
-  std::string err;
-  BOOST_TEST(check(good, &err) == 0);
-  BOOST_TEST(check(truncated, &err) == 1);
-  BOOST_TEST(err.find(truncated + ": truncated or damaged packed database") != std::string::npos, err);
+  BOOST_TEST(check(good).code == 0);
+  const Command_result damaged = check(truncated);
+  BOOST_TEST(damaged.code == 1);
+  BOOST_TEST(damaged.err.find(truncated + ": truncated or damaged packed database") != std::string::npos, damaged.err);
 }
 #endif
