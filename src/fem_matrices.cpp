@@ -1,5 +1,7 @@
 #include <isomatch/internal/fem_matrices.h>
 
+#include <Eigen/SparseCholesky>
+
 #include <cmath>
 #include <vector>
 
@@ -71,6 +73,25 @@ double surface_area(const Triangle_arrays& mesh) {
   double area = 0;
   for (const auto& t : mesh.triangles) area += triangle_area(mesh, t);
   return area;
+}
+
+int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
+                      double tau, const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>* ordering) {
+  using Sparse = Eigen::SparseMatrix<double>;
+  Eigen::VectorXd pivots;
+  if (ordering) {
+    Sparse permuted;
+    permuted = Sparse(stiffness - tau * mass).twistedBy(*ordering);
+    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(permuted);
+    if (ldlt.info() != Eigen::Success) return -1;
+    pivots = ldlt.vectorD();
+  } else {
+    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt(stiffness - tau * mass);
+    if (ldlt.info() != Eigen::Success) return -1;
+    pivots = ldlt.vectorD();
+  }
+  if (!(pivots.cwiseAbs().minCoeff() > 1e-10 * pivots.cwiseAbs().maxCoeff())) return -1;
+  return static_cast<int>((pivots.array() < 0).count());
 }
 
 }  // namespace internal

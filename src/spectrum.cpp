@@ -99,6 +99,23 @@ Spectra::SymEigsSolver<Operator> run_lanczos(Operator& op, Eigen::Index nev, Eig
   return solver;
 }
 
+/// Lanczos accepts a missed eigenvalue only if its nu beats nu_k by this relative margin; the
+/// inertia check counts the eigenvalues below the same bound.
+constexpr double missed_eigenvalue_margin = 1e-8;
+
+/// True when Sylvester's law of inertia shows that no eigenvalue below the k-th found one (by
+/// the margin of the search) is missing from `nu` (nu = 1 / (lambda - sigma), descending, on the
+/// unit-area mesh); false when it shows one is, or cannot tell (the search decides then).
+bool inertia_confirms_found(const Sparse& stiffness, const Sparse& unit_mass, const Cholesky& cholesky,
+                            const Eigen::VectorXd& nu, int k) {
+  const double tau = unit_area_shift + 1.0 / (nu(k - 1) * (1 + missed_eigenvalue_margin));
+  int found_below = 0;
+  for (Eigen::Index i = 0; i < nu.size(); ++i)
+    if (1.0 / nu(i) + unit_area_shift < tau) ++found_below;
+  // The Cholesky factorization's ordering fits S - tau B as well (same pattern).
+  return eigenvalues_below(stiffness, unit_mass, tau, &cholesky.permutationP()) == found_below;
+}
+
 void fix_signs(Eigen::MatrixXd& functions) {
   for (Eigen::Index c = 0; c < functions.cols(); ++c) {
     Eigen::Index largest = 0;
@@ -164,14 +181,19 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 
     // Multiplicity check: the largest nu orthogonal to everything found must not beat the
     // k-th one; otherwise Lanczos missed a copy of a repeated eigenvalue. Add it and look again.
-    // A coarse search first (tolerance 1e-4, 10 vectors: half the operator applications):
+    // Sylvester's law of inertia answers "was anything missed?" first, for one factorization
+    // instead of a search (measured: michael0, k = 11, the search cost as much as the solve).
+    // When it counts exactly the eigenvalues found, the search could only end at once without
+    // a change, so it is skipped; otherwise (or when the count is not clear-cut) it runs.
+    // The search: a coarse one first (tolerance 1e-4, 10 vectors: half the operator applications):
     // without a missed copy the largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k
     // for k = 5 and 0.64 nu_k for k = 11 on michael0), and the check ends there. Only a
     // candidate above half of nu_k is searched again at full accuracy, which gives exactly the
     // eigenpair the full search alone gives.
+    const bool search_needed = !inertia_confirms_found(stiffness, unit_mass, cholesky, nu, k);
     Spectrum_options screening = options;
     screening.tolerance = std::max(options.tolerance, 1e-4);
-    for (int round = 0; round < k; ++round) {
+    for (int round = 0; search_needed && round < k; ++round) {
       if (g.cols() + 2 >= n) break;
       Deflated_operator deflated(op, g);
       const Eigen::Index dnev = 1;
@@ -182,7 +204,7 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
       const Eigen::Index dncv = std::min<Eigen::Index>(n - g.cols(), 20);
       auto search = run_lanczos(deflated, dnev, dncv, options, &spectrum.solver_iterations);
       const double candidate = search.eigenvalues()(0);
-      if (!(candidate > nu(k - 1) * (1 + 1e-8))) break;
+      if (!(candidate > nu(k - 1) * (1 + missed_eigenvalue_margin))) break;
       Eigen::VectorXd vector = search.eigenvectors().col(0);
       vector -= g * (g.transpose() * vector);
       vector.normalize();

@@ -6,6 +6,7 @@
 #include <isomatch/spectrum.h>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -122,6 +123,36 @@ BOOST_AUTO_TEST_CASE(torus_spectrum_sparse_equals_dense) {
   const Eigen::MatrixXd mass(internal::mass_matrix(arrays, false));
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dense(stiffness, mass);
   for (int i = 1; i < 10; ++i) BOOST_TEST(std::abs(sparse.eigenvalues[i] - dense.eigenvalues()(i)) < 1e-8 * dense.eigenvalues()(i));
+}
+
+BOOST_AUTO_TEST_CASE(inertia_counts_eigenvalues_below_a_shift) {
+  // The multiplicity check's count: against a dense solve of a torus (simple and double
+  // eigenvalues) at every midpoint between distinct eigenvalues, and on the sphere's multiplets
+  // (1, 3, 5, 7 copies of l(l+1)).
+  const auto torus = internal::to_triangle_arrays(make_torus(2.0, 0.7, 30, 15), parameters::default_values());
+  const Eigen::SparseMatrix<double> stiffness = internal::cotangent_stiffness(torus);
+  const Eigen::SparseMatrix<double> mass = internal::mass_matrix(torus, false);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> dense{Eigen::MatrixXd(stiffness), Eigen::MatrixXd(mass)};
+  const Eigen::VectorXd lambda = dense.eigenvalues();
+  // The count with a given fill-reducing ordering (the spectrum's Cholesky one) is the same.
+  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> cholesky(
+      Eigen::SparseMatrix<double>(stiffness + mass));
+  int checked = 0;
+  for (Eigen::Index i = 0; i + 1 < 40; ++i) {
+    if (lambda(i + 1) - lambda(i) < 1e-6 * lambda(i + 1)) continue;  // inside a multiplet
+    const double tau = 0.5 * (lambda(i) + lambda(i + 1));
+    BOOST_TEST(internal::eigenvalues_below(stiffness, mass, tau) == i + 1);
+    BOOST_TEST(internal::eigenvalues_below(stiffness, mass, tau, &cholesky.permutationP()) == i + 1);
+    ++checked;
+  }
+  BOOST_TEST(checked > 15);
+  const auto sphere = internal::to_triangle_arrays(make_icosphere(4), parameters::default_values());
+  const Eigen::SparseMatrix<double> s_stiffness = internal::cotangent_stiffness(sphere);
+  const Eigen::SparseMatrix<double> s_mass = internal::mass_matrix(sphere, false);
+  BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 1.0) == 1);
+  BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 4.0) == 4);
+  BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 9.0) == 9);
+  BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 15.0) == 16);
 }
 
 BOOST_AUTO_TEST_CASE(scaling_divides_eigenvalues_by_square_and_rigid_motion_changes_nothing) {

@@ -22,6 +22,16 @@ Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped
 /// Total surface area.
 double surface_area(const Triangle_arrays& mesh);
 
+/// How many eigenvalues of S f = lambda B f (S symmetric, B symmetric positive definite) lie
+/// below tau, by Sylvester's law of inertia: the negative pivots of the LDL^T factorization of
+/// S - tau B. -1 when the factorization fails or a pivot is too close to zero (relative 1e-10)
+/// for its sign to be sure, i.e. when tau is (nearly) an eigenvalue. `ordering`, if given, is a
+/// fill-reducing permutation of the matrices' common pattern (a Cholesky factorization's P) used
+/// instead of computing one; the count does not depend on it.
+int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
+                      double tau,
+                      const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>* ordering = nullptr);
+
 }  // namespace internal
 }  // namespace isomatch
 
