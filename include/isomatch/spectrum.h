@@ -46,10 +46,11 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
  *
  * The solver factors S - sigma B once (sparse Cholesky, AMD ordering) with a small negative
  * shift sigma chosen on the mesh scaled to unit area, so that its behaviour does not depend on the
- * mesh's units, and runs Lanczos on the equivalent standard symmetric problem. A second, deflated
- * Lanczos search orthogonal to the eigenvectors found recovers a copy of a repeated eigenvalue
- * that the first Krylov subspace missed (Lanczos finds a single copy of an exactly repeated
- * eigenvalue per start vector direction). Every connected component contributes one zero
+ * mesh's units, and runs Lanczos on the equivalent standard symmetric problem. When Sylvester's
+ * law of inertia (an LDL^T factorization of S - tau B) counts more eigenvalues below the k-th than
+ * were found, a second, deflated Lanczos search orthogonal to the eigenvectors found recovers the
+ * copy of a repeated eigenvalue that the first Krylov subspace missed (Lanczos finds a single copy
+ * of an exactly repeated eigenvalue per start vector direction). Every connected component contributes one zero
  * eigenvalue; a boundary gets natural (Neumann) conditions. Meshes with at most 600 vertices
  * are solved densely.
  *
