@@ -13,6 +13,7 @@
 #include <isomatch/descriptor_database.h>
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
+#include <isomatch/internal/parallel_for.h>
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/mesh_io.h>
 #include <isomatch/retrieval_evaluation.h>
@@ -29,7 +30,6 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
-#include <thread>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -114,34 +114,28 @@ Options parse(int argc, char** argv) {
   }
   if (o.dataset.empty() != o.classes.empty()) usage("--dataset and --classes go together");
   if (o.poses < 2) usage("--poses must be at least 2");
-  if (o.jobs == 0) o.jobs = std::max(1u, std::thread::hardware_concurrency());
+  if (o.jobs == 0) o.jobs = all_cores();
   return o;
 }
 
-/// Runs work(i) for i in [0, n) on `jobs` threads with a progress bar on stderr.
+/// Runs work(i) for i in [0, n) on `jobs` threads (internal::parallel_for) with a progress bar on stderr.
 void parallel_for(std::size_t n, unsigned jobs, const std::string& what, const std::function<void(std::size_t)>& work) {
-  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> done{0};
   std::mutex print;
   const bool terminal = ::isatty(2);
-  auto worker = [&]() {
-    for (std::size_t i; (i = next++) < n;) {
-      work(i);
-      const std::size_t d = ++done;
-      std::lock_guard<std::mutex> lock(print);
-      if (terminal) {
-        const int width = 40, filled = static_cast<int>(width * d / n);
-        std::cerr << "\r" << what << " [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << d
-                  << "/" << n << std::flush;
-        if (d == n) std::cerr << "\n";
-      } else if (d == n || d % std::max<std::size_t>(1, n / 10) == 0) {
-        std::cerr << what << ": " << d << "/" << n << "\n";
-      }
+  internal::parallel_for(n, jobs, [&](std::size_t i) {
+    work(i);
+    const std::size_t d = ++done;
+    std::lock_guard<std::mutex> lock(print);
+    if (terminal) {
+      const int width = 40, filled = static_cast<int>(width * d / n);
+      std::cerr << "\r" << what << " [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << d
+                << "/" << n << std::flush;
+      if (d == n) std::cerr << "\n";
+    } else if (d == n || d % std::max<std::size_t>(1, n / 10) == 0) {
+      std::cerr << what << ": " << d << "/" << n << "\n";
     }
-  };
-  std::vector<std::thread> threads;
-  for (unsigned t = 1; t < std::min<std::size_t>(jobs, n); ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  });
 }
 
 using Pair_function = std::function<double(std::size_t, std::size_t)>;

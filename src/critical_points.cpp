@@ -1,5 +1,6 @@
 #include <isomatch/critical_points.h>
 #include <isomatch/internal/persistence_pairing.h>
+#include <isomatch/internal/union_find.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,17 +18,14 @@ Persistence_pairs persistence_pairs(const Vertex_links& links, const double* f) 
   std::vector<std::uint32_t> position(n);
   for (std::size_t i = 0; i < n; ++i) position[order[i]] = static_cast<std::uint32_t>(i);
 
-  constexpr std::uint32_t unswept = UINT32_MAX;
-  std::vector<std::uint32_t> parent(n);
+  Union_find components(n);
+  std::vector<char> swept(n);
   std::vector<std::uint32_t> roots;
   // The root of a component is kept at its first swept vertex, its extremum, so that the elder
   // rule only compares the roots' sweep positions.
   auto sweep = [&](bool descending, std::vector<Persistence_pair>& pairs) {
-    std::fill(parent.begin(), parent.end(), unswept);
-    auto find = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
+    components.reset();
+    std::fill(swept.begin(), swept.end(), 0);
     auto older = [&](std::uint32_t a, std::uint32_t b) {
       return descending ? position[a] > position[b] : position[a] < position[b];
     };
@@ -36,9 +34,9 @@ Persistence_pairs persistence_pairs(const Vertex_links& links, const double* f) 
       roots.clear();
       for (std::uint32_t k = links.offsets[v]; k < links.offsets[v + 1]; ++k) {
         const std::uint32_t u = links.ring[k];
-        if (parent[u] != unswept) roots.push_back(find(u));
+        if (swept[u]) roots.push_back(components.find(u));
       }
-      parent[v] = v;
+      swept[v] = 1;
       if (roots.empty()) continue;
       std::sort(roots.begin(), roots.end());
       roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
@@ -46,9 +44,9 @@ Persistence_pairs persistence_pairs(const Vertex_links& links, const double* f) 
       for (std::uint32_t r : roots)
         if (r != elder) {
           pairs.push_back({r, v, std::abs(f[v] - f[r])});
-          parent[r] = elder;
+          components.attach(r, elder);
         }
-      parent[v] = elder;
+      components.attach(v, elder);
     }
   };
   Persistence_pairs pairs;

@@ -2,10 +2,9 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
-#include <isomatch/threads.h>
+#include <isomatch/internal/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -18,7 +17,6 @@
 #include <map>
 #include <numeric>
 #include <sstream>
-#include <thread>
 
 namespace isomatch {
 namespace {
@@ -26,44 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* isod_extension = ".isod";
-
-unsigned resolve_threads(unsigned threads, std::size_t work_items) {
-  if (threads == 0) threads = all_cores();
-  return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, work_items)));
-}
-
-/// Runs body(item) for item = 0..count-1 on `threads` threads, handing out items in increasing
-/// order as threads become free (rows of a triangular matrix differ in cost). After a failure
-/// no new item is started, and the exception of the lowest failed item is rethrown once every
-/// thread has stopped.
-template <typename Body>
-void parallel_items(std::size_t count, unsigned threads, const Body& body) {
-  threads = resolve_threads(threads, count);
-  if (threads == 1) {
-    for (std::size_t i = 0; i < count; ++i) body(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::exception_ptr> errors(count);
-  std::atomic<bool> failed{false};
-  auto work = [&] {
-    for (std::size_t i = next++; i < count && !failed; i = next++) {
-      try {
-        body(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> workers;
-  workers.reserve(threads - 1);
-  for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& worker : workers) worker.join();
-  for (const auto& error : errors)
-    if (error) std::rethrow_exception(error);
-}
 
 std::string quoted_name(const Shape_descriptor& d) {
   return d.name.empty() ? std::string("(unnamed shape)") : "'" + d.name + "'";
@@ -433,7 +393,7 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
   // Row i holds the pairs (i, j > i), written by one thread only, then mirrored.
   std::vector<double> upper(n * n, 0.0);
   if (method != Matching_method::fiedler) {
-    parallel_items(n, threads, [&](std::size_t i) {
+    internal::parallel_for(n, threads, [&](std::size_t i) {
       for (std::size_t j = i + 1; j < n; ++j) upper[i * n + j] = dissimilarity(descriptors[i], descriptors[j], method);
     });
   } else {
@@ -441,7 +401,7 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
     // Shape i's features truncated to every smaller size present, computed once.
     std::vector<std::map<std::size_t, Fiedler_feature>> truncated(n);
     if (groups.size() > 1)
-      parallel_items(n, threads, [&](std::size_t i) {
+      internal::parallel_for(n, threads, [&](std::size_t i) {
         for (const auto& group : groups)
           if (group.first < descriptors[i].number_of_references())
             truncated[i].emplace(group.first, truncated_fiedler_feature(descriptors[i], group.first));
@@ -451,7 +411,7 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
     };
     std::map<std::size_t, Fiedler_database> databases;
     for (const auto& group : groups) databases.emplace(group.first, make_fiedler_database(descriptors, group.second));
-    parallel_items(n, threads, [&](std::size_t i) {
+    internal::parallel_for(n, threads, [&](std::size_t i) {
       const std::size_t ri = descriptors[i].number_of_references();
       const std::vector<std::size_t>& members = groups.at(ri);
       std::vector<double> scan(members.size());
@@ -479,7 +439,7 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
   for (const Shape_descriptor& d : database) require_same_parameters(query, d);
   std::vector<double> distances(database.size(), 0.0);
   if (method != Matching_method::fiedler) {
-    parallel_items(database.size(), threads,
+    internal::parallel_for(database.size(), threads,
                    [&](std::size_t k) { distances[k] = dissimilarity(query, database[k], method); });
   } else {
     const std::size_t rq = query.number_of_references();
@@ -491,7 +451,7 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
       fiedler_scan(query.fiedler, make_fiedler_database(database, same), scan.data(), threads);
       for (std::size_t m = 0; m < same.size(); ++m) distances[same[m]] = scan[m];
     }
-    parallel_items(other.size(), threads, [&](std::size_t m) {
+    internal::parallel_for(other.size(), threads, [&](std::size_t m) {
       distances[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
     });
   }
@@ -538,7 +498,7 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
     fiedler_scan(query.fiedler, features, scan.data(), threads);
     for (std::size_t m = 0; m < same.size(); ++m) prefilter[same[m]] = scan[m];
   }
-  parallel_items(other.size(), threads, [&](std::size_t m) {
+  internal::parallel_for(other.size(), threads, [&](std::size_t m) {
     prefilter[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
   });
   if (method == Matching_method::combined) {
@@ -551,7 +511,7 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
   // Stage 2, the exact stage on the candidates, ranked as the exhaustive scan ranks.
   const std::vector<std::size_t> candidates = smallest_positions(prefilter, search.candidates);
   std::vector<Ranked_shape> ranking(candidates.size());
-  parallel_items(candidates.size(), threads, [&](std::size_t m) {
+  internal::parallel_for(candidates.size(), threads, [&](std::size_t m) {
     const std::size_t k = candidates[m];
     ranking[m] = {database[k].name, dissimilarity(query, database[k], method), k};
   });

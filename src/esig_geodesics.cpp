@@ -2,6 +2,7 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/mesh_topology.h>
+#include <isomatch/internal/union_find.h>
 
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
@@ -538,22 +539,6 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
   for (const auto& entry : order) samples.push_back(candidates[entry.second]);
   return samples;
 }
-
-struct Union_find {
-  explicit Union_find(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    parent[std::max(a, b)] = std::min(a, b);
-    return true;
-  }
-  std::vector<std::uint32_t> parent;
-};
 
 // ---------------------------------------------------------------------------------------------
 // The Dijkstra kernel on the eSIG: the 4-ary heap above, each node pushed once, its slot array

@@ -5,9 +5,9 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/fiedler_ordering.h>
+#include <isomatch/internal/parallel_for.h>
 #include <isomatch/internal/l1_kernels.h>
 #include <isomatch/internal/linear_assignment.h>
-#include <isomatch/threads.h>
 
 #include <Eigen/Eigenvalues>
 #include <boost/graph/adjacency_list.hpp>
@@ -19,7 +19,6 @@
 #include <limits>
 #include <numeric>
 #include <string>
-#include <thread>
 
 #if defined(__AVX2__)
 #include <immintrin.h>
@@ -964,25 +963,15 @@ void Fiedler_database::push_back(const Fiedler_feature& feature) {
 
 namespace {
 
-/// Runs scan_range(begin, end) over [0, count) split into `threads` contiguous ranges.
+/// Runs scan_range(begin, end) over [0, count) split into thread_count(threads, count) contiguous
+/// ranges, one a thread (a range is the unit of the SIMD scan).
 template <typename Scan>
 void scan_in_ranges(std::size_t count, unsigned threads, const Scan& scan_range) {
-  if (threads == 0) threads = all_cores();
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(count, 1)));
-  if (threads <= 1) {
-    scan_range(0, count);
-    return;
-  }
-  std::vector<std::thread> workers;
-  workers.reserve(threads - 1);
+  threads = internal::thread_count(threads, count);
   const std::size_t chunk = (count + threads - 1) / threads;
-  for (unsigned t = 1; t < threads; ++t) {
-    const std::size_t begin = std::min(count, t * chunk);
-    const std::size_t end = std::min(count, begin + chunk);
-    workers.emplace_back(scan_range, begin, end);
-  }
-  scan_range(0, std::min(count, chunk));
-  for (auto& worker : workers) worker.join();
+  internal::parallel_for(threads, threads, [&](std::size_t t) {
+    scan_range(std::min(count, t * chunk), std::min(count, (t + 1) * chunk));
+  });
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include <isomatch/internal/mesh_topology.h>
 
+#include <isomatch/internal/union_find.h>
+
 #include <algorithm>
 #include <numeric>
 #include <string>
@@ -111,23 +113,14 @@ Vertex_links vertex_links(const Triangle_arrays& mesh) {
 
 std::vector<std::uint32_t> connected_components(const Triangle_arrays& mesh, std::size_t* count) {
   const std::size_t n = mesh.number_of_vertices();
-  std::vector<std::uint32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const auto& t : mesh.triangles) {
-    for (int c = 1; c < 3; ++c) {
-      const std::uint32_t a = find(t[0]), b = find(t[c]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-  }
+  Union_find components(n);
+  for (const auto& t : mesh.triangles)
+    for (int c = 1; c < 3; ++c) components.unite(t[0], t[c]);
   std::vector<std::uint32_t> label(n);
   std::vector<std::uint32_t> root_label(n, UINT32_MAX);
   std::uint32_t next_label = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    const std::uint32_t r = find(static_cast<std::uint32_t>(v));
+    const std::uint32_t r = components.find(static_cast<std::uint32_t>(v));
     if (root_label[r] == UINT32_MAX) root_label[r] = next_label++;
     label[v] = root_label[r];
   }

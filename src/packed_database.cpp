@@ -2,19 +2,17 @@
 
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/l1_kernels.h>
-#include <isomatch/threads.h>
+#include <isomatch/internal/parallel_for.h>
 
 #include <boost/crc.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <numeric>
-#include <thread>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -127,35 +125,6 @@ void write_at(int file, const std::string& path, const void* data, std::size_t b
     bytes -= static_cast<std::size_t>(written);
     offset += static_cast<std::size_t>(written);
   }
-}
-
-/// Runs body(item) for item = 0..count-1 on `threads` threads; the exception of the lowest failed
-/// item is rethrown.
-template <typename Body>
-void parallel_items(std::size_t count, unsigned threads, const Body& body) {
-  if (threads == 0) threads = all_cores();
-  threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(threads, count)));
-  if (threads == 1) {
-    for (std::size_t i = 0; i < count; ++i) body(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::exception_ptr> errors(count);
-  auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) {
-      try {
-        body(i);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> workers;
-  for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& worker : workers) worker.join();
-  for (const auto& error : errors)
-    if (error) std::rethrow_exception(error);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -510,13 +479,13 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
 
   const auto exact_start = std::chrono::steady_clock::now();
   if (!two_stage && method != Matching_method::fiedler && method != Matching_method::shape_dna)
-    parallel_items(n, threads, [&](std::size_t k) { values[k] = exact(k); });
+    internal::parallel_for(n, threads, [&](std::size_t k) { values[k] = exact(k); });
   if (!two_stage) {
     ranked.resize(n);
     std::iota(ranked.begin(), ranked.end(), std::size_t(0));
   }
   std::vector<Ranked_shape> ranking(ranked.size());
-  parallel_items(ranked.size(), threads, [&](std::size_t m) {
+  internal::parallel_for(ranked.size(), threads, [&](std::size_t m) {
     const std::size_t k = ranked[m];
     ranking[m] = {database.name(k), two_stage ? exact(k) : values[k], k};
   });

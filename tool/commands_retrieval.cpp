@@ -4,11 +4,11 @@
 #include <isomatch/descriptor_database.h>
 #include <isomatch/internal/atomic_file.h>
 #include <isomatch/internal/json_writer.h>
+#include <isomatch/internal/parallel_for.h>
 #include <isomatch/mesh_io.h>
 #include <isomatch/retrieval_evaluation.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <climits>
@@ -21,7 +21,6 @@
 #include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 #include <unistd.h>
 
 namespace isomatch {
@@ -47,7 +46,7 @@ Matching_method method_argument(const Arguments& args) {
 /// --jobs N: 0 (the default) = all cores.
 unsigned jobs_argument(const Arguments& args) {
   const long jobs = args.integer("jobs", 0, 0, 4096);
-  return jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : static_cast<unsigned>(jobs);
+  return jobs == 0 ? all_cores() : static_cast<unsigned>(jobs);
 }
 
 bool ends_with_lowercase(const std::string& text, const std::string& suffix) {
@@ -244,34 +243,26 @@ int run_index(int argc, char** argv) {
   std::vector<std::string> errors(paths.size());
   std::vector<std::vector<std::string>> repairs(paths.size());  // what validation changed, per mesh
   Progress progress(todo.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t t = next++; t < todo.size(); t = next++) {
-      const std::size_t k = todo[t];
-      const Clock::time_point mesh_start = Clock::now();
-      try {
-        Mesh_report report;
-        const Mesh mesh = read_mesh(paths[k], &report, parameters::strict(args.flag("strict")));
-        repairs[k] = std::move(report.changes);
-        Shape_descriptor descriptor = about_file(paths[k], [&] {
-          return describe_shape(mesh, parameters);
-        });
-        descriptor.name = names[k];
-        database.add(descriptor);
-      } catch (const std::bad_alloc&) {
-        errors[k] = "out of memory";
-      } catch (const std::exception& e) {
-        errors[k] = e.what();
-        if (errors[k].empty()) errors[k] = "unknown error";
-      }
-      progress.done(names[k], errors[k], seconds_since(mesh_start));
+  internal::parallel_for(todo.size(), jobs, [&](std::size_t t) {
+    const std::size_t k = todo[t];
+    const Clock::time_point mesh_start = Clock::now();
+    try {
+      Mesh_report report;
+      const Mesh mesh = read_mesh(paths[k], &report, parameters::strict(args.flag("strict")));
+      repairs[k] = std::move(report.changes);
+      Shape_descriptor descriptor = about_file(paths[k], [&] {
+        return describe_shape(mesh, parameters);
+      });
+      descriptor.name = names[k];
+      database.add(descriptor);
+    } catch (const std::bad_alloc&) {
+      errors[k] = "out of memory";
+    } catch (const std::exception& e) {
+      errors[k] = e.what();
+      if (errors[k].empty()) errors[k] = "unknown error";
     }
-  };
-  std::vector<std::thread> workers;
-  const unsigned threads = static_cast<unsigned>(std::min<std::size_t>(jobs, std::max<std::size_t>(1, todo.size())));
-  for (unsigned t = 1; t < threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& worker : workers) worker.join();
+    progress.done(names[k], errors[k], seconds_since(mesh_start));
+  });
 
   std::size_t failed = 0;
   for (const auto& e : errors) failed += !e.empty();

@@ -4,6 +4,7 @@
 
 #include <isomatch/internal/mesh_readers.h>
 #include <isomatch/internal/triangle_arrays.h>
+#include <isomatch/internal/union_find.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -342,12 +343,7 @@ Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& tr
 std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Triangle>& triangles) {
   // Corner 3f+c is the vertex triangles[f][c] in face f; the corners of a vertex in the two faces
   // of an edge at it belong to the same fan.
-  std::vector<std::uint32_t> parent(3 * triangles.size());
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  internal::Union_find fans(3 * triangles.size());
   auto corner_of = [&](std::uint32_t f, std::uint32_t v) {
     const Triangle& t = triangles[f];
     return 3 * f + (t[0] == v ? 0u : t[1] == v ? 1u : 2u);
@@ -361,11 +357,11 @@ std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Tr
     if (keyed[i].first != keyed[i + 1].first) continue;
     const std::uint32_t f = keyed[i].second, g = keyed[i + 1].second;
     for (std::uint32_t v : {static_cast<std::uint32_t>(keyed[i].first >> 32), static_cast<std::uint32_t>(keyed[i].first)})
-      parent[find(corner_of(f, v))] = find(corner_of(g, v));
+      fans.unite(corner_of(f, v), corner_of(g, v));
   }
   std::vector<std::uint32_t> fan(vertices, UINT32_MAX);
-  for (std::uint32_t k = 0; k < parent.size(); ++k) {
-    const std::uint32_t v = triangles[k / 3][k % 3], root = find(k);
+  for (std::uint32_t k = 0; k < fans.size(); ++k) {
+    const std::uint32_t v = triangles[k / 3][k % 3], root = fans.find(k);
     if (fan[v] == UINT32_MAX) fan[v] = root;
     else if (fan[v] != root) return v;
   }
@@ -414,19 +410,11 @@ void reorient(Polygon_soup& soup, std::vector<Triangle>& triangles, const std::s
 
 /// Components through shared vertices; by default the one of largest area is kept.
 void keep_components(const Polygon_soup& soup, std::vector<Triangle>& triangles, bool keep_all, Mesh_report& report) {
-  std::vector<std::uint32_t> parent(soup.points.size());
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  internal::Union_find components(soup.points.size());
   for (const auto& t : triangles)
-    for (int c = 1; c < 3; ++c) {
-      const std::uint32_t a = find(t[0]), b = find(t[c]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (int c = 1; c < 3; ++c) components.unite(t[0], t[c]);
   std::vector<double> area(soup.points.size(), 0.0);
-  for (const auto& t : triangles) area[find(t[0])] += triangle_area(soup, t);
+  for (const auto& t : triangles) area[components.find(t[0])] += triangle_area(soup, t);
   std::uint32_t best = 0;
   for (std::uint32_t r = 0; r < area.size(); ++r) {
     if (area[r] > 0) ++report.components;
@@ -436,7 +424,7 @@ void keep_components(const Polygon_soup& soup, std::vector<Triangle>& triangles,
   std::vector<char> in_kept(soup.points.size(), 0), in_dropped(soup.points.size(), 0);
   std::size_t out = 0;
   for (const auto& t : triangles) {
-    const bool kept = find(t[0]) == best;
+    const bool kept = components.find(t[0]) == best;
     for (std::uint32_t v : t) (kept ? in_kept : in_dropped)[v] = 1;
     if (kept) triangles[out++] = t;
   }
