@@ -618,27 +618,17 @@ void check_vertex(const Esig_graph& graph, std::uint32_t vertex, const char* wha
                           std::to_string(graph.number_of_mesh_vertices()) + " vertices)");
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
-// Construction
+// build_esig, phase by phase (doc/geodesics.md): nodes on the surface, their owners among the mesh
+// vertices, spheres of influence, candidate edges, the on-surface test, the graph, the links from
+// the mesh vertices.
+// ---------------------------------------------------------------------------------------------
 
-namespace internal {
-
-Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) {
+/// The first incident face of every vertex. Isolated vertices have no place on the surface (no
+/// face to locate a node, no mesh path): refused, as indices out of range.
+std::vector<std::uint32_t> incident_faces(const internal::Triangle_arrays& mesh) {
   const std::size_t nv = mesh.number_of_vertices();
   const std::size_t nf = mesh.number_of_faces();
-  if (options.esig_neighbors < 1)
-    throw Parameter_error("esig_neighbors must be at least 1 (got " + std::to_string(options.esig_neighbors) + ")");
-  if (options.number_of_threads < 0)
-    throw Parameter_error("number_of_threads must be at least 0 (got " + std::to_string(options.number_of_threads) +
-                          ")");
-  if (nf == 0) throw Invalid_mesh_error("mesh: no face, cannot sample the surface");
-  if (nv >= Esig_graph::invalid) throw Invalid_mesh_error("mesh: too many vertices");
-  const std::size_t k = static_cast<std::size_t>(options.esig_neighbors);
-  const int threads = options.number_of_threads;
-
-  // Isolated vertices have no place on the surface (no face to locate a node, no mesh path).
   std::vector<std::uint32_t> incident_face(nv, Esig_graph::invalid);
   for (std::uint32_t f = 0; f < nf; ++f)
     for (std::uint32_t c : mesh.triangles[f]) {
@@ -648,19 +638,30 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
   for (std::size_t v = 0; v < nv; ++v)
     if (incident_face[v] == Esig_graph::invalid)
       throw Invalid_mesh_error("mesh: vertex " + std::to_string(v) + " is isolated (no incident face)");
+  return incident_face;
+}
 
-  std::vector<double> cumulative_area(nf);
+/// The running sum of the face areas, which area-uniform sampling draws from.
+std::vector<double> cumulative_face_areas(const internal::Triangle_arrays& mesh) {
+  std::vector<double> cumulative_area(mesh.number_of_faces());
   double total_area = 0;
-  for (std::size_t f = 0; f < nf; ++f) {
+  for (std::size_t f = 0; f < mesh.number_of_faces(); ++f) {
     const auto& t = mesh.triangles[f];
     total_area += 0.5 * norm(face_normal(mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]]));
     cumulative_area[f] = total_area;
   }
   if (!(total_area > 0) || !std::isfinite(total_area))
     throw Invalid_mesh_error("mesh: the surface area is zero or not finite, cannot sample it");
+  return cumulative_area;
+}
 
-  // Nodes: the mesh vertices (if wanted), then the surface samples.
-  Esig_graph graph;
+/// The nodes of `graph`: the mesh vertices (if wanted), then the surface samples, then one node
+/// at the centre of the largest face of every mesh component that no sample fell on (it would
+/// have no distances at all). Returns the number of mesh components.
+std::size_t place_nodes(const internal::Triangle_arrays& mesh, const Esig_options& options,
+                        const std::vector<std::uint32_t>& incident_face, const std::vector<double>& cumulative_area,
+                        Esig_graph& graph) {
+  const std::size_t nv = mesh.number_of_vertices();
   auto add_node = [&](std::uint32_t face, const Vec3& b, std::uint32_t vertex) {
     const auto& t = mesh.triangles[face];
     Vec3 p;
@@ -678,77 +679,97 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
       add_node(incident_face[v], {t[0] == v ? 1.0 : 0.0, t[1] == v ? 1.0 : 0.0, t[2] == v ? 1.0 : 0.0}, v);
       graph.vertex_nodes[v] = v;
     }
-  for (const Surface_sample& sample :
-       sample_surface(mesh, cumulative_area, options.esig_surface_points, options.random_seed, threads))
+  for (const Surface_sample& sample : sample_surface(mesh, cumulative_area, options.esig_surface_points,
+                                                     options.random_seed, options.number_of_threads))
     add_node(sample.face, sample.barycentric, Esig_graph::invalid);
 
-  // A mesh component without any node would have no distances at all.
   std::size_t mesh_components = 0;
-  const std::vector<std::uint32_t> component = connected_components(mesh, &mesh_components);
-  {
-    std::vector<char> covered(mesh_components, 0);
-    for (std::uint32_t f : graph.faces) covered[component[mesh.triangles[f][0]]] = 1;
-    std::vector<std::uint32_t> largest_face(mesh_components, Esig_graph::invalid);
-    std::vector<double> largest_area(mesh_components, -1);
-    for (std::uint32_t f = 0; f < nf; ++f) {
-      const std::uint32_t c = component[mesh.triangles[f][0]];
-      const double area = cumulative_area[f] - (f > 0 ? cumulative_area[f - 1] : 0.0);
-      if (!covered[c] && area > largest_area[c]) {
-        largest_area[c] = area;
-        largest_face[c] = f;
-      }
+  const std::vector<std::uint32_t> component = internal::connected_components(mesh, &mesh_components);
+  std::vector<char> covered(mesh_components, 0);
+  for (std::uint32_t f : graph.faces) covered[component[mesh.triangles[f][0]]] = 1;
+  std::vector<std::uint32_t> largest_face(mesh_components, Esig_graph::invalid);
+  std::vector<double> largest_area(mesh_components, -1);
+  for (std::uint32_t f = 0; f < mesh.number_of_faces(); ++f) {
+    const std::uint32_t c = component[mesh.triangles[f][0]];
+    const double area = cumulative_area[f] - (f > 0 ? cumulative_area[f - 1] : 0.0);
+    if (!covered[c] && area > largest_area[c]) {
+      largest_area[c] = area;
+      largest_face[c] = f;
     }
-    for (std::size_t c = 0; c < mesh_components; ++c)
-      if (!covered[c]) add_node(largest_face[c], {1.0 / 3, 1.0 / 3, 1.0 / 3}, Esig_graph::invalid);
   }
+  for (std::size_t c = 0; c < mesh_components; ++c)
+    if (!covered[c]) add_node(largest_face[c], {1.0 / 3, 1.0 / 3, 1.0 / 3}, Esig_graph::invalid);
+  return mesh_components;
+}
 
+/// The owners of the nodes: the mesh vertices through which a node enters the mesh-edge graph (a
+/// vertex node itself, a sample the corners of its face), with their distances, and the inverse.
+struct Node_owners {
+  std::vector<std::uint32_t> offsets, owners;       // node i: owners[offsets[i] .. offsets[i + 1])
+  std::vector<double> offset;                       // |p_i - owner|, per entry of `owners`
+  std::vector<std::uint32_t> owned_offsets, owned;  // vertex v: the nodes it owns
+
+  /// |p_node - vertex| for an owner `vertex` of `node`, unreached for any other vertex.
+  double offset_of(node_index node, std::uint32_t vertex) const {
+    for (std::uint32_t o = offsets[node]; o < offsets[node + 1]; ++o)
+      if (owners[o] == vertex) return offset[o];
+    return unreached;
+  }
+};
+
+Node_owners node_owners(const internal::Triangle_arrays& mesh, const Esig_graph& graph) {
   const std::size_t n = graph.number_of_nodes();
-  if (n < k + 1)
-    throw Parameter_error("eSIG: " + std::to_string(n) + " nodes, fewer than esig_neighbors + 1 = " +
-                          std::to_string(k + 1) + " (raise esig_surface_points or use the mesh vertices)");
-  if (n >= Esig_graph::invalid) throw Parameter_error("eSIG: too many nodes");
-
-  // Owners: the mesh vertices through which a node enters the mesh-edge graph (a vertex node
-  // itself, a sample the corners of its face), and their inverse.
-  std::vector<std::uint32_t> owner_offsets(n + 1, 0), owners;
-  owners.reserve(3 * n);
+  Node_owners result;
+  result.offsets.assign(n + 1, 0);
+  result.owners.reserve(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     if (graph.vertices[i] != Esig_graph::invalid)
-      owners.push_back(graph.vertices[i]);
+      result.owners.push_back(graph.vertices[i]);
     else
-      owners.insert(owners.end(), mesh.triangles[graph.faces[i]].begin(), mesh.triangles[graph.faces[i]].end());
-    owner_offsets[i + 1] = static_cast<std::uint32_t>(owners.size());
+      result.owners.insert(result.owners.end(), mesh.triangles[graph.faces[i]].begin(),
+                           mesh.triangles[graph.faces[i]].end());
+    result.offsets[i + 1] = static_cast<std::uint32_t>(result.owners.size());
   }
-  std::vector<std::uint32_t> owned_offsets(nv + 1, 0), owned(owners.size());
-  for (std::uint32_t v : owners) ++owned_offsets[v + 1];
-  std::partial_sum(owned_offsets.begin(), owned_offsets.end(), owned_offsets.begin());
-  {
-    std::vector<std::uint32_t> fill(owned_offsets.begin(), owned_offsets.end() - 1);
-    for (std::uint32_t i = 0; i < n; ++i)
-      for (std::uint32_t o = owner_offsets[i]; o < owner_offsets[i + 1]; ++o) owned[fill[owners[o]]++] = i;
-  }
+  result.owned_offsets.assign(mesh.number_of_vertices() + 1, 0);
+  result.owned.resize(result.owners.size());
+  for (std::uint32_t v : result.owners) ++result.owned_offsets[v + 1];
+  std::partial_sum(result.owned_offsets.begin(), result.owned_offsets.end(), result.owned_offsets.begin());
+  std::vector<std::uint32_t> fill(result.owned_offsets.begin(), result.owned_offsets.end() - 1);
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t o = result.offsets[i]; o < result.offsets[i + 1]; ++o)
+      result.owned[fill[result.owners[o]]++] = i;
+  result.offset.resize(result.owners.size());
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t o = result.offsets[i]; o < result.offsets[i + 1]; ++o)
+      result.offset[o] = distance(graph.positions[i], mesh.points[result.owners[o]]);
+  return result;
+}
 
-  // Spheres of influence.
-  const Point_index index(graph.positions);
+/// Spheres of influence: the radius of node i is its distance to its k-th nearest node.
+void spheres_of_influence(const Point_index& index, std::size_t k, int threads, Esig_graph& graph) {
+  const std::size_t n = graph.number_of_nodes();
   graph.radii.resize(n);
   parallel_blocks(
       n, threads, [] { return 0; },
       [&](int, std::size_t begin, std::size_t end) {
         for (auto i = static_cast<std::uint32_t>(begin); i < end; ++i) graph.radii[i] = index.kth_neighbor_distance(i, k);
       });
-  {
-    std::vector<double> sorted = graph.radii;
-    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-    graph.statistics.median_radius = sorted[n / 2];
-  }
+  std::vector<double> sorted = graph.radii;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  graph.statistics.median_radius = sorted[n / 2];
+}
 
-  // Candidate edges. |p_i - p_j| <= r_i + r_j <= 2 max(r_i, r_j): searching the ball of radius
-  // 2 r_i around each node finds every edge from its endpoint of larger radius, once.
-  struct Candidate {
-    std::uint32_t other;
-    double length;
-  };
-  std::vector<std::vector<Candidate>> candidates(n);
+struct Candidate_edge {
+  std::uint32_t other;
+  double length;
+};
+
+/// The SIG edges |p_i - p_j| <= r_i + r_j that are no outliers, listed at their endpoint of
+/// larger radius: |p_i - p_j| <= r_i + r_j <= 2 max(r_i, r_j), so searching the ball of radius
+/// 2 r_i around each node finds every edge from that endpoint, once.
+std::vector<std::vector<Candidate_edge>> candidate_edges(const Point_index& index, int threads, Esig_graph& graph) {
+  const std::size_t n = graph.number_of_nodes();
+  std::vector<std::vector<Candidate_edge>> candidates(n);
   std::vector<std::size_t> long_edges(n, 0);
   parallel_blocks(
       n, threads, [] { return std::vector<std::uint32_t>(); },
@@ -772,27 +793,23 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
     graph.statistics.long_edges += long_edges[i];
     graph.statistics.candidate_edges += long_edges[i] + candidates[i].size();
   }
+  return candidates;
+}
 
-  // On-surface test of the edges found from node i: U, the length of a path along the surface
-  // from p_i to p_j, must be at most surface_stretch |p_i - p_j| + surface_slack min(r_i, r_j).
-  // U is the shortest of: the segment itself if both nodes lie on one face; the segment unfolded
-  // across the edge of two adjacent faces if it crosses it; and the walks from p_i to an owner of
-  // i, along mesh edges to an owner of j, and on to p_j. Walks are searched first in the owner
-  // graph (an upper bound, cheap: it confirms almost every edge), then exactly for the edges left,
-  // by an A* search along mesh edges towards their nodes, which explores about the ellipse of
-  // walks shorter than the threshold instead of the whole ball.
-  const Weighted_graph mesh_edges = mesh_graph(mesh);
-  const Owner_cells cells = owner_cells(mesh_edges, owned_offsets);
-  const Weighted_graph owner_edges = owner_graph(mesh_edges, cells);
-  std::vector<double> owner_offset(owners.size());  // |p_i - owner|, per owner entry of node i
-  for (std::uint32_t i = 0; i < n; ++i)
-    for (std::uint32_t o = owner_offsets[i]; o < owner_offsets[i + 1]; ++o)
-      owner_offset[o] = distance(graph.positions[i], mesh.points[owners[o]]);
-  auto offset_of = [&](node_index c, std::uint32_t vertex) {
-    for (std::uint32_t o = owner_offsets[c]; o < owner_offsets[c + 1]; ++o)
-      if (owners[o] == vertex) return owner_offset[o];
-    return unreached;
-  };
+/// The on-surface test of the edges found from node i: U, the length of a path along the surface
+/// from p_i to p_j, must be at most surface_stretch |p_i - p_j| + surface_slack min(r_i, r_j).
+/// U is the shortest of: the segment itself if both nodes lie on one face; the segment unfolded
+/// across the edge of two adjacent faces if it crosses it; and the walks from p_i to an owner of
+/// i, along mesh edges to an owner of j, and on to p_j. Walks are searched first in the owner
+/// graph (an upper bound, cheap: it confirms almost every edge), then exactly for the edges left,
+/// by an A* search along mesh edges towards their nodes, which explores about the ellipse of
+/// walks shorter than the threshold instead of the whole ball. Returns, per candidate, whether
+/// it passed.
+std::vector<std::vector<char>> confirm_on_surface(const internal::Triangle_arrays& mesh, const Esig_graph& graph,
+                                                  const std::vector<std::vector<Candidate_edge>>& candidates,
+                                                  const Node_owners& owners, const Weighted_graph& mesh_edges,
+                                                  const Weighted_graph& owner_edges, int threads) {
+  const std::size_t n = graph.number_of_nodes();
   // The segment within a face or across a shared edge, for nodes on neighbouring faces.
   auto direct_path = [&](node_index i, node_index j) {
     const auto& fi = mesh.triangles[graph.faces[i]];
@@ -820,7 +837,7 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
         std::vector<double>& threshold = scratch->threshold;
         std::vector<Vec3>& targets = scratch->targets;
         for (auto i = static_cast<std::uint32_t>(begin); i < end; ++i) {
-          const std::vector<Candidate>& edges = candidates[i];
+          const std::vector<Candidate_edge>& edges = candidates[i];
           if (edges.empty()) continue;
           std::vector<char>& ok = confirmed[i];
           ok.assign(edges.size(), 0);
@@ -840,19 +857,19 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
           }
           // A walk that reaches owner b of node j at distance d has length d + |b - p_j|.
           auto arrive = [&](std::uint32_t vertex, double d) {
-            for (std::uint32_t a = owned_offsets[vertex]; a < owned_offsets[vertex + 1]; ++a) {
-              const node_index j = owned[a];
+            for (std::uint32_t a = owners.owned_offsets[vertex]; a < owners.owned_offsets[vertex + 1]; ++a) {
+              const node_index j = owners.owned[a];
               const std::uint32_t c = slot[j];
-              if (c != Esig_graph::invalid && !ok[c] && d + offset_of(j, vertex) <= threshold[c]) {
+              if (c != Esig_graph::invalid && !ok[c] && d + owners.offset_of(j, vertex) <= threshold[c]) {
                 ok[c] = 1;
                 --pending;
               }
             }
             return pending > 0;
           };
-          const std::uint32_t* seeds = owners.data() + owner_offsets[i];
-          const double* seed_distances = owner_offset.data() + owner_offsets[i];
-          const std::size_t number_of_seeds = owner_offsets[i + 1] - owner_offsets[i];
+          const std::uint32_t* seeds = owners.owners.data() + owners.offsets[i];
+          const double* seed_distances = owners.offset.data() + owners.offsets[i];
+          const std::size_t number_of_seeds = owners.offsets[i + 1] - owners.offsets[i];
           if (pending > 0) scratch->owner_ball.run(seeds, seed_distances, number_of_seeds, bound, arrive);
           if (pending > 0) {
             double exact_bound = 0;
@@ -875,13 +892,24 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
             };
             scratch->mesh_ball.run(seeds, seed_distances, number_of_seeds, exact_bound, to_targets, arrive);
           }
-          for (const Candidate& edge : edges) slot[edge.other] = Esig_graph::invalid;
+          for (const Candidate_edge& edge : edges) slot[edge.other] = Esig_graph::invalid;
         }
       });
+  return confirmed;
+}
 
-  // Kept edges as rows of arcs (both directions), then the components.
+/// The graph of the confirmed edges (both arcs of each), joined into one component per mesh
+/// component where the on-surface test split one: nodes that share an owner, and the nodes of
+/// adjacent owners, are neighbours on the surface, and these relations join all the nodes of a
+/// mesh component (every vertex is in some owner's cell), so extra components are joined by such
+/// links between them.
+void connect_nodes(const std::vector<std::vector<Candidate_edge>>& candidates,
+                   const std::vector<std::vector<char>>& confirmed, const Node_owners& owners,
+                   const Weighted_graph& owner_edges, std::size_t mesh_components, Esig_graph& graph) {
+  const std::size_t n = graph.number_of_nodes();
+  const std::size_t nv = owners.owned_offsets.size() - 1;
   std::vector<std::vector<std::pair<node_index, double>>> rows(n);
-  Union_find sets(n);
+  internal::Union_find sets(n);
   std::size_t components = n;
   auto add_edge = [&](node_index a, node_index b, double length) {
     rows[a].emplace_back(b, length);
@@ -895,10 +923,6 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
       else
         ++graph.statistics.off_surface_edges;
     }
-  // Connectivity: the graph must have one component per mesh component. Nodes that share an
-  // owner, and the nodes of adjacent owners, are neighbours on the surface, and these relations
-  // join all the nodes of a mesh component (every vertex is in some owner's cell); so extra
-  // components are joined by such links between them.
   if (components > mesh_components) {
     auto link = [&](node_index a, node_index b) {
       if (sets.find(a) == sets.find(b)) return;
@@ -906,39 +930,43 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
       ++graph.statistics.repair_links;
     };
     for (std::uint32_t o = 0; o < nv; ++o) {
-      if (owned_offsets[o] == owned_offsets[o + 1]) continue;
-      const node_index a = owned[owned_offsets[o]];
-      for (std::uint32_t x = owned_offsets[o] + 1; x < owned_offsets[o + 1]; ++x) link(a, owned[x]);
+      if (owners.owned_offsets[o] == owners.owned_offsets[o + 1]) continue;
+      const node_index a = owners.owned[owners.owned_offsets[o]];
+      for (std::uint32_t x = owners.owned_offsets[o] + 1; x < owners.owned_offsets[o + 1]; ++x)
+        link(a, owners.owned[x]);
       for (std::uint32_t e = owner_edges.offsets[o]; e < owner_edges.offsets[o + 1]; ++e)
-        link(a, owned[owned_offsets[owner_edges.targets[e]]]);
+        link(a, owners.owned[owners.owned_offsets[owner_edges.targets[e]]]);
     }
   }
   graph.statistics.components = components;
 
-  {
-    std::vector<std::pair<node_index, node_index>> arcs;
-    std::vector<Esig_edge> weights;
-    std::size_t total = 0;
-    for (const auto& row : rows) total += row.size();
-    arcs.reserve(total);
-    weights.reserve(total);
-    for (node_index a = 0; a < n; ++a) {
-      std::sort(rows[a].begin(), rows[a].end());
-      for (const auto& [b, length] : rows[a]) {
-        arcs.emplace_back(a, b);
-        weights.push_back({length});
-      }
-      std::vector<std::pair<node_index, double>>().swap(rows[a]);
+  std::vector<std::pair<node_index, node_index>> arcs;
+  std::vector<Esig_edge> weights;
+  std::size_t total = 0;
+  for (const auto& row : rows) total += row.size();
+  arcs.reserve(total);
+  weights.reserve(total);
+  for (node_index a = 0; a < n; ++a) {
+    std::sort(rows[a].begin(), rows[a].end());
+    for (const auto& [b, length] : rows[a]) {
+      arcs.emplace_back(a, b);
+      weights.push_back({length});
     }
-    graph.graph = Esig_graph::Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), weights.begin(), n);
+    std::vector<std::pair<node_index, double>>().swap(rows[a]);
   }
+  graph.graph = Esig_graph::Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), weights.begin(), n);
+}
 
-  // Links from mesh vertices to nodes, by the rule of the edges: a node is a candidate for vertex
-  // v when a walk from v to it (mesh edges to the owner of v's cell, an owner-graph path to an
-  // owner of the node, the segment to the node) is at most surface_stretch |v - p| +
-  // surface_slack r of the node; v links to the
-  // nearest candidates in space, nearest first. Vertices of one owner cell share the search
-  // from that owner, up to twice the median radius (which holds about 4k nodes).
+/// Links from mesh vertices to nodes, by the rule of the edges: a node is a candidate for vertex
+/// v when a walk from v to it (mesh edges to the owner of v's cell, an owner-graph path to an
+/// owner of the node, the segment to the node) is at most surface_stretch |v - p| +
+/// surface_slack r of the node; v links to the nearest candidates in space, nearest first.
+/// Vertices of one owner cell share the search from that owner, up to twice the median radius
+/// (which holds about 4k nodes).
+void link_vertices(const internal::Triangle_arrays& mesh, const Node_owners& owners, const Owner_cells& cells,
+                   const Weighted_graph& owner_edges, std::size_t k, int threads, Esig_graph& graph) {
+  const std::size_t nv = mesh.number_of_vertices();
+  const std::size_t n = graph.number_of_nodes();
   const std::size_t links = std::max(min_links, 4 * k);
   const double link_reach = 2 * graph.statistics.median_radius;
   std::vector<std::uint32_t> cell_offsets(nv + 1, 0), cell_vertices(nv);
@@ -969,10 +997,10 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
         for (auto o = static_cast<std::uint32_t>(begin); o < end; ++o) {
           if (cell_offsets[o] == cell_offsets[o + 1]) continue;
           scratch->ball.run(&o, nullptr, 1, link_reach, [&](std::uint32_t owner, double d) {
-            for (std::uint32_t a = owned_offsets[owner]; a < owned_offsets[owner + 1]; ++a) {
-              const node_index c = owned[a];
+            for (std::uint32_t a = owners.owned_offsets[owner]; a < owners.owned_offsets[owner + 1]; ++a) {
+              const node_index c = owners.owned[a];
               if (walk[c] == unreached) reached.push_back(c);
-              walk[c] = std::min(walk[c], d + offset_of(c, owner));
+              walk[c] = std::min(walk[c], d + owners.offset_of(c, owner));
             }
             return true;
           });
@@ -1021,6 +1049,53 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
     std::copy_n(link_distances.begin() + v * links, link_count[v],
                 graph.link_distances.begin() + graph.link_offsets[v]);
   }
+}
+
+}  // namespace
+
+// =============================================================================================
+// build_esig
+// =============================================================================================
+namespace internal {
+
+Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) {
+  if (options.esig_neighbors < 1)
+    throw Parameter_error("esig_neighbors must be at least 1 (got " + std::to_string(options.esig_neighbors) + ")");
+  if (options.number_of_threads < 0)
+    throw Parameter_error("number_of_threads must be at least 0 (got " + std::to_string(options.number_of_threads) +
+                          ")");
+  if (mesh.number_of_faces() == 0) throw Invalid_mesh_error("mesh: no face, cannot sample the surface");
+  if (mesh.number_of_vertices() >= Esig_graph::invalid) throw Invalid_mesh_error("mesh: too many vertices");
+  const std::size_t k = static_cast<std::size_t>(options.esig_neighbors);
+  const int threads = options.number_of_threads;
+
+  // === Nodes on the surface
+  Esig_graph graph;
+  const std::vector<std::uint32_t> incident_face = incident_faces(mesh);
+  const std::vector<double> cumulative_area = cumulative_face_areas(mesh);
+  const std::size_t mesh_components = place_nodes(mesh, options, incident_face, cumulative_area, graph);
+  const std::size_t n = graph.number_of_nodes();
+  if (n < k + 1)
+    throw Parameter_error("eSIG: " + std::to_string(n) + " nodes, fewer than esig_neighbors + 1 = " +
+                          std::to_string(k + 1) + " (raise esig_surface_points or use the mesh vertices)");
+  if (n >= Esig_graph::invalid) throw Parameter_error("eSIG: too many nodes");
+  const Node_owners owners = node_owners(mesh, graph);
+
+  // === Spheres of influence and the SIG's candidate edges
+  const Point_index index(graph.positions);
+  spheres_of_influence(index, k, threads, graph);
+  const std::vector<std::vector<Candidate_edge>> candidates = candidate_edges(index, threads, graph);
+
+  // === Edges on the surface, the graph
+  const Weighted_graph mesh_edges = mesh_graph(mesh);
+  const Owner_cells cells = owner_cells(mesh_edges, owners.owned_offsets);
+  const Weighted_graph owner_edges = owner_graph(mesh_edges, cells);
+  const std::vector<std::vector<char>> confirmed =
+      confirm_on_surface(mesh, graph, candidates, owners, mesh_edges, owner_edges, threads);
+  connect_nodes(candidates, confirmed, owners, owner_edges, mesh_components, graph);
+
+  // === Links from the mesh vertices
+  link_vertices(mesh, owners, cells, owner_edges, k, threads, graph);
   return graph;
 }
 
