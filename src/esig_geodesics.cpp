@@ -1,15 +1,11 @@
 #include <isomatch/esig_geodesics.h>
 
 #include <isomatch/exceptions.h>
+#include <isomatch/internal/ball_search.h>
 #include <isomatch/internal/mesh_topology.h>
+#include <isomatch/internal/point_index.h>
+#include <isomatch/internal/quad_heap.h>
 #include <isomatch/internal/union_find.h>
-
-#include <CGAL/Fuzzy_sphere.h>
-#include <CGAL/Orthogonal_k_neighbor_search.h>
-#include <CGAL/Search_traits_3.h>
-#include <CGAL/Search_traits_adapter.h>
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/property_map.h>
 
 #if defined(ISOMATCH_HAS_TBB)
 #include <tbb/blocked_range.h>
@@ -30,6 +26,11 @@
 
 namespace isomatch {
 namespace {
+
+using internal::Ball_search;
+using internal::Point_index;
+using internal::Quad_heap;
+using internal::Weighted_graph;
 
 using Vec3 = std::array<double, 3>;
 
@@ -114,106 +115,7 @@ void parallel_blocks(std::size_t count, int threads, Make_scratch&& make_scratch
 }
 
 // ---------------------------------------------------------------------------------------------
-// A 4-ary min-heap of indices keyed by an external distance array, with each index's slot in a
-// caller-owned array (so a search can reset only what it touched). An index is in the heap, or
-// `absent`, or `popped` (settled).
-
-class Quad_heap {
- public:
-  static constexpr std::uint32_t absent = std::numeric_limits<std::uint32_t>::max();
-  static constexpr std::uint32_t popped = absent - 1;
-
-  Quad_heap(const double* key, std::uint32_t* slot) : m_key(key), m_slot(slot) {}
-
-  bool empty() const { return m_heap.empty(); }
-  std::uint32_t top() const { return m_heap.front(); }
-  const std::vector<std::uint32_t>& items() const { return m_heap; }
-
-  // After the key of v decreased (or v is new).
-  void push_or_decrease(std::uint32_t v) {
-    if (m_slot[v] >= popped) {
-      m_slot[v] = static_cast<std::uint32_t>(m_heap.size());
-      m_heap.push_back(v);
-    }
-    sift_up(m_slot[v]);
-  }
-
-  // After the key of v (in the heap) increased.
-  void increase(std::uint32_t v) { sift_down(m_slot[v]); }
-
-  std::uint32_t pop() {
-    const std::uint32_t v = m_heap.front();
-    const std::uint32_t last = m_heap.back();
-    m_heap.pop_back();
-    if (!m_heap.empty()) {
-      m_heap[0] = last;
-      sift_down(0);
-    }
-    m_slot[v] = popped;
-    return v;
-  }
-
-  // Forgets the heap content; the caller resets the slots.
-  void clear() { m_heap.clear(); }
-
- private:
-  void sift_up(std::uint32_t i) {
-    const std::uint32_t v = m_heap[i];
-    const double d = m_key[v];
-    while (i > 0) {
-      const std::uint32_t parent = (i - 1) / 4;
-      const std::uint32_t p = m_heap[parent];
-      if (!(d < m_key[p])) break;
-      m_heap[i] = p;
-      m_slot[p] = i;
-      i = parent;
-    }
-    m_heap[i] = v;
-    m_slot[v] = i;
-  }
-
-  void sift_down(std::uint32_t i) {
-    const std::uint32_t v = m_heap[i];
-    const double d = m_key[v];
-    const auto n = static_cast<std::uint32_t>(m_heap.size());
-    for (;;) {
-      const std::uint32_t first = 4 * i + 1;
-      if (first >= n) break;
-      std::uint32_t best = first;
-      double best_d = m_key[m_heap[first]];
-      const std::uint32_t last = std::min(first + 4, n);
-      for (std::uint32_t c = first + 1; c < last; ++c) {
-        const double dc = m_key[m_heap[c]];
-        if (dc < best_d) {
-          best = c;
-          best_d = dc;
-        }
-      }
-      if (!(best_d < d)) break;
-      m_heap[i] = m_heap[best];
-      m_slot[m_heap[i]] = i;
-      i = best;
-    }
-    m_heap[i] = v;
-    m_slot[v] = i;
-  }
-
-  const double* m_key;
-  std::uint32_t* m_slot;
-  std::vector<std::uint32_t> m_heap;
-};
-
-// ---------------------------------------------------------------------------------------------
-// Weighted CSR graphs (the mesh edges, and the adjacency of the nodes' cells on the mesh), and a
-// Dijkstra search that explores a small ball around its seeds: the on-surface test runs one per
-// node, so the state it touches is reset through a list instead of being reallocated.
-
-struct Weighted_graph {
-  std::vector<std::uint32_t> offsets;
-  std::vector<std::uint32_t> targets;
-  std::vector<double> lengths;
-  std::size_t size() const { return offsets.size() - 1; }
-};
+// The graph of the mesh edges (internal/ball_search.h), for the on-surface test.
 
 Weighted_graph mesh_graph(const internal::Triangle_arrays& mesh) {
   internal::Vertex_adjacency adjacency = internal::vertex_adjacency(mesh);
@@ -226,77 +128,6 @@ Weighted_graph mesh_graph(const internal::Triangle_arrays& mesh) {
       graph.lengths[a] = distance(mesh.points[v], mesh.points[graph.targets[a]]);
   return graph;
 }
-
-class Ball_search {
- public:
-  explicit Ball_search(const Weighted_graph& graph)
-      : m_graph(&graph),
-        m_distance(graph.size(), unreached),
-        m_key(graph.size(), unreached),
-        m_slot(graph.size(), Quad_heap::absent),
-        m_heap(m_key.data(), m_slot.data()) {}
-  Ball_search(const Ball_search&) = delete;  // the heap points into the arrays
-  Ball_search& operator=(const Ball_search&) = delete;
-
-  // Settles vertices in increasing order of distance from the seeds (at distance
-  // seed_distances[s], or 0 if null) plus heuristic(vertex), calling visit(vertex, distance) for each, until that order exceeds `bound`
-  // or visit returns false. With a consistent heuristic (a lower bound on the remaining distance
-  // to the targets that is 1-Lipschitz along edges, as the Euclidean distance to the nearest
-  // target) the settled distances are exact and no path to a target of length at most `bound` is
-  // missed (A*); with the zero heuristic this is Dijkstra's search of the ball of radius `bound`.
-  template <typename Heuristic, typename Visit>
-  void run(const std::uint32_t* seeds, const double* seed_distances, std::size_t number_of_seeds, double bound,
-           Heuristic&& heuristic, Visit&& visit) {
-    for (std::size_t s = 0; s < number_of_seeds; ++s)
-      improve(seeds[s], seed_distances ? seed_distances[s] : 0.0, heuristic);
-    const std::uint32_t* offsets = m_graph->offsets.data();
-    const std::uint32_t* targets = m_graph->targets.data();
-    const double* lengths = m_graph->lengths.data();
-    while (!m_heap.empty()) {
-      const std::uint32_t v = m_heap.top();
-      if (m_key[v] > bound) break;
-      m_heap.pop();
-      const double d = m_distance[v];
-      if (!visit(v, d)) break;
-      for (std::uint32_t a = offsets[v]; a < offsets[v + 1]; ++a) improve(targets[a], d + lengths[a], heuristic);
-    }
-    for (std::uint32_t v : m_touched) {
-      m_distance[v] = unreached;
-      m_key[v] = unreached;
-      m_slot[v] = Quad_heap::absent;
-    }
-    m_touched.clear();
-    m_heap.clear();
-  }
-
-  template <typename Visit>
-  void run(const std::uint32_t* seeds, const double* seed_distances, std::size_t number_of_seeds, double bound,
-           Visit&& visit) {
-    run(seeds, seed_distances, number_of_seeds, bound, [](std::uint32_t) { return 0.0; }, visit);
-  }
-
- private:
-  template <typename Heuristic>
-  void improve(std::uint32_t v, double d, Heuristic& heuristic) {
-    if (!(d < m_distance[v])) return;  // also skips settled vertices
-    if (m_distance[v] == unreached) {
-      m_touched.push_back(v);
-      m_key[v] = heuristic(v);  // the heuristic part of the key, fixed per vertex
-      m_key[v] += d;
-    } else {
-      m_key[v] += d - m_distance[v];
-    }
-    m_distance[v] = d;
-    m_heap.push_or_decrease(v);
-  }
-
-  const Weighted_graph* m_graph;
-  std::vector<double> m_distance;
-  std::vector<double> m_key;
-  std::vector<std::uint32_t> m_slot;
-  Quad_heap m_heap;
-  std::vector<std::uint32_t> m_touched;
-};
 
 // The cells of the owner vertices (the vertices that some node owns): every mesh vertex belongs
 // to its nearest owner along mesh edges.
@@ -359,52 +190,6 @@ Weighted_graph owner_graph(const Weighted_graph& mesh, const Owner_cells& cells)
   std::partial_sum(graph.offsets.begin(), graph.offsets.end(), graph.offsets.begin());
   return graph;
 }
-
-// ---------------------------------------------------------------------------------------------
-// CGAL's kd-tree over a set of points, queried by index (k-th neighbour distance, ball).
-// Queries are const and may run concurrently once the tree is built.
-
-class Point_index {
-  using Kernel = CGAL::Simple_cartesian<double>;
-  using Point = Kernel::Point_3;
-  using Point_map = CGAL::Pointer_property_map<Point>::const_type;
-  using Base_traits = CGAL::Search_traits_3<Kernel>;
-  using Traits = CGAL::Search_traits_adapter<std::uint32_t, Point_map, Base_traits>;
-  using Knn = CGAL::Orthogonal_k_neighbor_search<Traits>;
-  using Tree = Knn::Tree;
-
- public:
-  explicit Point_index(const std::vector<Vec3>& positions) {
-    m_points.reserve(positions.size());
-    for (const Vec3& p : positions) m_points.emplace_back(p[0], p[1], p[2]);
-    m_map = Point_map(m_points.data());
-    std::vector<std::uint32_t> indices(m_points.size());
-    std::iota(indices.begin(), indices.end(), 0u);
-    m_tree = std::make_unique<Tree>(indices.begin(), indices.end(), Tree::Splitter(), Traits(m_map));
-    m_tree->build();
-  }
-
-  // Distance from point i to its k-th nearest other point (duplicates count as neighbours).
-  double kth_neighbor_distance(std::uint32_t i, std::size_t k) const {
-    // The query point is its own first neighbour: ask for k + 1.
-    Knn search(*m_tree, m_points[i], static_cast<unsigned int>(k + 1), 0.0, true, Knn::Distance(m_map), false);
-    double r2 = 0;
-    for (const auto& neighbor : search) r2 = std::max(r2, neighbor.second);
-    return std::sqrt(r2);
-  }
-
-  // The points within `radius` of point i (i included), in increasing index order.
-  void ball(std::uint32_t i, double radius, std::vector<std::uint32_t>& out) const {
-    out.clear();
-    m_tree->search(std::back_inserter(out), CGAL::Fuzzy_sphere<Traits>(m_points[i], radius, 0.0, Traits(m_map)));
-    std::sort(out.begin(), out.end());
-  }
-
- private:
-  std::vector<Point> m_points;
-  Point_map m_map;
-  std::unique_ptr<Tree> m_tree;
-};
 
 // ---------------------------------------------------------------------------------------------
 // Surface sampling
@@ -541,7 +326,7 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
 }
 
 // ---------------------------------------------------------------------------------------------
-// The Dijkstra kernel on the eSIG: the 4-ary heap above, each node pushed once, its slot array
+// The Dijkstra kernel on the eSIG: the 4-ary heap (internal/quad_heap.h), each node pushed once, its slot array
 // doubling as the settled flag. With labels it also carries the source of each node, ties going
 // to the smaller label. It relaxes only strict improvements of the distances it is given, which
 // makes one kernel serve fresh searches (distances at +inf) and the incremental Voronoi update
