@@ -203,13 +203,12 @@ std::string critical_type_map_name(int field_index) {
 
 Mesh::Property_map<Mesh::Vertex_index, std::int8_t> store_critical_types(Mesh& mesh, const Critical_points& critical,
                                                                          int field_index) {
-  if (mesh.has_garbage())
-    throw Input_error("mesh: has removed vertices; call collect_garbage() before storing critical types");
-  if (mesh.number_of_vertices() != critical.number_of_vertices())
-    throw Input_error("mesh: has " + std::to_string(mesh.number_of_vertices()) +
-                      " vertices but the classification has " + std::to_string(critical.number_of_vertices()));
+  if (mesh.has_garbage() || mesh.number_of_vertices() != critical.number_of_vertices())
+    throw Parameter_error("store_critical_types: the classification does not belong to this mesh (" +
+                          std::to_string(mesh.number_of_vertices()) + " vertices, " +
+                          std::to_string(critical.number_of_vertices()) + " types, or the mesh has removed vertices)");
   auto map = mesh.add_property_map<Mesh::Vertex_index, std::int8_t>(critical_type_map_name(field_index), 0).first;
-  for (Mesh::Vertex_index v : mesh.vertices()) map[v] = static_cast<std::int8_t>(critical.type[v.idx()]);
+  store_critical_types(mesh, critical, map);
   return map;
 }
 

@@ -37,13 +37,15 @@ double chi2_distance(const double* a, const double* b, int bins) {
   return 0.5 * sum;
 }
 
+std::string voronoi_label_map_name() { return "v:isomatch_voronoi_label"; }
+
 Mesh::Property_map<Mesh::Vertex_index, std::uint32_t> store_voronoi_labels(Mesh& mesh, const Esig_graph& graph,
                                                                           const Shape_samples& samples) {
   if (mesh.has_garbage() || mesh.number_of_vertices() != graph.number_of_mesh_vertices())
-    throw Parameter_error("store_voronoi_labels: the graph was not built on this mesh");
-  auto map = mesh.add_property_map<Mesh::Vertex_index, std::uint32_t>("v:isomatch_voronoi_label", 0).first;
-  for (Mesh::Vertex_index v : mesh.vertices())
-    map[v] = samples.voronoi.label[graph.link_nodes[graph.link_offsets[static_cast<std::size_t>(v)]]];
+    throw Parameter_error("store_voronoi_labels: the graph was not built on this mesh (vertex count differs, or the "
+                          "mesh has removed vertices)");
+  auto map = mesh.add_property_map<Mesh::Vertex_index, std::uint32_t>(voronoi_label_map_name(), 0).first;
+  store_voronoi_labels(mesh, graph, samples, map);
   return map;
 }
 

@@ -238,16 +238,18 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 
 }  // namespace internal
 
-void store_eigenfunctions(Mesh& mesh, const Spectrum& spectrum) {
-  if (static_cast<Eigen::Index>(mesh.number_of_vertices()) != spectrum.eigenfunctions.rows() ||
-      mesh.has_garbage())
-    throw Parameter_error("store_eigenfunctions: the spectrum does not belong to this mesh "
-                          "(vertex count differs, or the mesh has removed vertices)");
-  for (Eigen::Index i = 0; i < spectrum.eigenfunctions.cols(); ++i) {
-    auto map = mesh.add_property_map<Mesh::Vertex_index, double>("v:isomatch_eigenfunction_" + std::to_string(i + 1),
-                                                                  0.0).first;
-    for (Mesh::Vertex_index v : mesh.vertices()) map[v] = spectrum.eigenfunctions(static_cast<Eigen::Index>(v), i);
+std::string eigenfunction_map_name(int i) { return "v:isomatch_eigenfunction_" + std::to_string(i); }
+
+std::vector<Mesh::Property_map<Mesh::Vertex_index, double>> store_eigenfunctions(Mesh& mesh, const Spectrum& spectrum) {
+  if (mesh.has_garbage() || static_cast<Eigen::Index>(mesh.number_of_vertices()) != spectrum.eigenfunctions.rows())
+    throw Parameter_error("store_eigenfunctions: the spectrum does not belong to this mesh (vertex count differs, "
+                          "or the mesh has removed vertices)");
+  std::vector<Mesh::Property_map<Mesh::Vertex_index, double>> maps;
+  for (int i = 1; i <= spectrum.eigenfunctions.cols(); ++i) {
+    maps.push_back(mesh.add_property_map<Mesh::Vertex_index, double>(eigenfunction_map_name(i), 0.0).first);
+    store_eigenfunction(mesh, spectrum, i, maps.back());
   }
+  return maps;
 }
 
 }  // namespace isomatch

@@ -516,7 +516,7 @@ BOOST_AUTO_TEST_CASE(errors_name_the_problem) {
   const Critical_points c = m.classify(m.random_field(1), Critical_point_simplification::none);
   BOOST_CHECK_THROW(isomatch::euler_relation(torus().arrays, torus().links, c), isomatch::Input_error);
   Mesh other = torus().mesh;
-  BOOST_CHECK_THROW(isomatch::store_critical_types(other, c), isomatch::Input_error);
+  BOOST_CHECK_THROW(isomatch::store_critical_types(other, c), isomatch::Parameter_error);
 }
 
 BOOST_AUTO_TEST_CASE(store_critical_types_in_property_maps) {

@@ -201,6 +201,55 @@ BOOST_AUTO_TEST_CASE(critical_points_on_every_face_graph_and_parameter_pack) {
   BOOST_TEST(by_options.epsilon == 0.0);
 }
 
+BOOST_AUTO_TEST_CASE(stored_results_in_the_callers_property_maps) {
+  // The store_*() functions write into any writable vertex map of any face graph, through the
+  // vertex index map the results were computed with; classify_critical_points() reads a field
+  // from any readable vertex map. Each gives what the Surface_mesh convenience gives.
+  Mesh mesh = test_shape();
+  const Spectrum plain = laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(4));
+  const auto stored = store_eigenfunctions(mesh, plain);
+
+  // Permuted indices: the spectrum computed with them, written with them, gives back each
+  // vertex's own value.
+  const Permuted_index index = permuted_index(mesh);
+  const Spectrum permuted =
+      laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(4).vertex_index_map(index.map));
+  std::map<vertex_descriptor, double> written;
+  store_eigenfunction(mesh, permuted, 3, boost::make_assoc_property_map(written),
+                      CGAL::parameters::vertex_index_map(index.map));
+  BOOST_TEST_REQUIRE(written.size() == mesh.number_of_vertices());
+  double worst = 0;
+  for (vertex_descriptor v : mesh.vertices())
+    worst = std::max(worst, std::min(std::abs(written[v] - stored[2][v]), std::abs(written[v] + stored[2][v])));
+  BOOST_TEST(worst < 1e-6);
+
+  // The field as the stored eigenfunction map, the same classification as from the vector.
+  std::vector<double> f3(mesh.number_of_vertices());
+  for (vertex_descriptor v : mesh.vertices()) f3[v] = plain.eigenfunctions(Eigen::Index(std::size_t(v)), 2);
+  const Critical_points from_vector = classify_critical_points(mesh, f3);
+  const Critical_points from_map = classify_critical_points(mesh, stored[2]);
+  BOOST_TEST((from_map.type == from_vector.type));
+  Critical_point_options none;
+  none.critical_point_simplification = Critical_point_simplification::none;
+  BOOST_TEST((classify_critical_points(mesh, stored[2], none).type == classify_critical_points(mesh, f3, none).type));
+
+  // On a Polyhedron_3: its own ids, its own maps (std::map keyed by vertex handles).
+  const Polyhedron_copy copy = polyhedron_copy(mesh);
+  const Spectrum on_polyhedron = laplace_beltrami_spectrum(copy.polyhedron, parameters::number_of_eigenfunctions(4));
+  std::map<Polyhedron::Vertex_const_handle, double> f_polyhedron;
+  store_eigenfunction(copy.polyhedron, on_polyhedron, 3, boost::make_assoc_property_map(f_polyhedron));
+  const Critical_points polyhedron_types =
+      classify_critical_points(copy.polyhedron, boost::make_assoc_property_map(f_polyhedron));
+  std::map<Polyhedron::Vertex_const_handle, int> types;
+  store_critical_types(copy.polyhedron, polyhedron_types, boost::make_assoc_property_map(types));
+  for (auto v : vertices(copy.polyhedron)) {
+    BOOST_TEST(f_polyhedron[v] == on_polyhedron.eigenfunctions(Eigen::Index(v->id()), 2));
+    BOOST_TEST(types[v] == static_cast<int>(polyhedron_types.type[v->id()]));
+  }
+  BOOST_TEST(polyhedron_types.minima == from_vector.minima);
+  BOOST_TEST(polyhedron_types.maxima == from_vector.maxima);
+}
+
 BOOST_AUTO_TEST_CASE(esig_on_every_face_graph_and_parameter_pack) {
   Mesh mesh = test_shape();
   const Esig_graph plain = build_esig(mesh, parameters::esig_surface_points(1500));

@@ -181,12 +181,23 @@ BOOST_AUTO_TEST_CASE(each_component_adds_a_zero_eigenvalue) {
 BOOST_AUTO_TEST_CASE(eigenfunctions_stored_in_property_maps) {
   Mesh mesh = make_icosphere(3);
   const Spectrum s = spectrum_of(mesh, 5);
-  store_eigenfunctions(mesh, s);
+  const auto maps = store_eigenfunctions(mesh, s);
+  BOOST_TEST_REQUIRE(maps.size() == 5u);
+  BOOST_TEST(eigenfunction_map_name(3) == "v:isomatch_eigenfunction_3");
   for (int i = 1; i <= 5; ++i) {
     auto map = mesh.property_map<Mesh::Vertex_index, double>("v:isomatch_eigenfunction_" + std::to_string(i));
     BOOST_REQUIRE(map.second);
-    for (auto v : mesh.vertices()) BOOST_TEST(map.first[v] == s.eigenfunctions(static_cast<Eigen::Index>(v), i - 1));
+    for (auto v : mesh.vertices()) {
+      BOOST_TEST(map.first[v] == s.eigenfunctions(static_cast<Eigen::Index>(v), i - 1));
+      BOOST_TEST(maps[static_cast<std::size_t>(i - 1)][v] == map.first[v]);
+    }
   }
+  // Another mesh's spectrum, or an eigenfunction the spectrum does not have: refused.
+  Mesh other = make_icosphere(2);
+  BOOST_CHECK_THROW(store_eigenfunctions(other, s), Parameter_error);
+  auto map = mesh.add_property_map<Mesh::Vertex_index, double>("v:test", 0.0).first;
+  BOOST_CHECK_THROW(store_eigenfunction(mesh, s, 6, map), Parameter_error);
+  BOOST_CHECK_THROW(store_eigenfunction(mesh, s, 0, map), Parameter_error);
 }
 
 BOOST_AUTO_TEST_CASE(bad_parameters_are_rejected) {

@@ -218,23 +218,20 @@ int run_export(int argc, char** argv) {
   Mesh_report report;
   Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);
   print_repairs(report);
-  const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
   Shape_analysis analysis;
   const Shape_descriptor descriptor =
       about_file(args.positional()[0], [&] { return describe_shape(mesh, p, parameters::default_values(), &analysis); });
 
-  // Every stage in the mesh's property maps, then written from them.
-  store_eigenfunctions(mesh, analysis.spectrum);
-  const internal::Vertex_links links = internal::vertex_links(arrays);
+  // Every stage in the mesh's property maps, then written from them; the critical points are
+  // classified from the eigenfunction maps themselves.
+  const auto eigenfunctions = store_eigenfunctions(mesh, analysis.spectrum);
   // The anchors' eigenfunctions only (the spectrum holds more, see stored_eigenvalues).
   const int k = std::min(p.number_of_eigenfunctions, static_cast<int>(analysis.spectrum.eigenfunctions.cols()));
   const Critical_point_options critical_options = critical_point_options(p);
-  for (int e = 2; e <= k; ++e) {
-    const Eigen::VectorXd f = analysis.spectrum.eigenfunctions.col(e - 1);
-    store_critical_types(mesh, classify_critical_points(arrays, links, f.data(), critical_options), e);
-  }
+  for (int e = 2; e <= k; ++e)
+    store_critical_types(mesh, classify_critical_points(mesh, eigenfunctions[e - 1], critical_options), e);
   const auto voronoi = store_voronoi_labels(mesh, analysis.graph, analysis.samples);
-  const auto f2 = mesh.property_map<Mesh::Vertex_index, double>("v:isomatch_eigenfunction_2").first;
+  const auto& f2 = eigenfunctions[1];
   const auto type2 = mesh.property_map<Mesh::Vertex_index, std::int8_t>(critical_type_map_name(2)).first;
   double lo = HUGE_VAL, hi = -HUGE_VAL;
   for (auto v : mesh.vertices()) lo = std::min(lo, f2[v]), hi = std::max(hi, f2[v]);

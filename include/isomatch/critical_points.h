@@ -11,8 +11,11 @@
 #include <isomatch/mesh.h>
 #include <isomatch/parameters.h>
 
+#include <boost/property_map/property_map.hpp>
+
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -162,6 +165,50 @@ Critical_points classify_critical_points(const TriangleMesh& mesh, const std::ve
   return classify_critical_points(arrays, links, f.data(), options);
 }
 
+namespace internal {
+/// A readable vertex property map read into a vector indexed by the vertex index map (the field
+/// argument of classify_critical_points()), so that both forms run the same code.
+template <typename TriangleMesh, typename VertexScalarMap, typename NamedParameters>
+std::vector<double> field_of_map(const TriangleMesh& mesh, const VertexScalarMap& field, const NamedParameters& np) {
+  std::vector<double> f(num_vertices(mesh), std::numeric_limits<double>::quiet_NaN());
+  const auto vim = CGAL::get_initialized_vertex_index_map(mesh, np);
+  for (auto v : vertices(mesh)) {
+    const std::size_t i = static_cast<std::size_t>(get(vim, v));
+    if (i >= f.size())
+      throw Parameter_error("critical points: vertex index " + std::to_string(i) + " out of range (the mesh has " +
+                            "removed vertices, or the vertex index map is not 0..n-1)");
+    f[i] = static_cast<double>(get(field, v));
+  }
+  return f;
+}
+
+/// Whether a (mesh, field) pair is a face graph and a vertex property map, not a vector of values
+/// or the compiled core's (arrays, links).
+template <typename TriangleMesh, typename Field>
+constexpr bool is_field_map = !std::is_convertible_v<Field, const std::vector<double>&> &&
+                              !std::is_same_v<TriangleMesh, Triangle_arrays>;
+}  // namespace internal
+
+/// The same with the field as a readable vertex property map of double (or any arithmetic value),
+/// e.g. the map `eigenfunction_map_name(3)` that store_eigenfunctions() created, read through the
+/// vertex index map of `np`; `np` as for the vector form.
+template <typename TriangleMesh, typename VertexScalarMap, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<internal::is_field_map<TriangleMesh, VertexScalarMap> &&
+                                      !std::is_same_v<NamedParameters, Critical_point_options>>>
+Critical_points classify_critical_points(const TriangleMesh& mesh, const VertexScalarMap& field,
+                                         const NamedParameters& np = parameters::default_values()) {
+  return classify_critical_points(mesh, internal::field_of_map(mesh, field, np), np);
+}
+
+/// The field as a readable vertex property map, the settings in one struct.
+template <typename TriangleMesh, typename VertexScalarMap, typename NamedParameters = parameters::Default_named_parameters,
+          typename = std::enable_if_t<internal::is_field_map<TriangleMesh, VertexScalarMap>>>
+Critical_points classify_critical_points(const TriangleMesh& mesh, const VertexScalarMap& field,
+                                         const Critical_point_options& options,
+                                         const NamedParameters& np = parameters::default_values()) {
+  return classify_critical_points(mesh, internal::field_of_map(mesh, field, np), options, np);
+}
+
 /// Both sides of the Euler relation (3) of the paper for one classification.
 ///
 /// On a closed surface, minima - saddles + maxima = chi = 2 - 2g (saddles with multiplicity).
@@ -207,11 +254,29 @@ Euler_relation euler_relation(const TriangleMesh& mesh, const Critical_points& c
 /// numbering of "v:isomatch_eigenfunction_<k>" written by store_eigenfunctions().
 std::string critical_type_map_name(int field_index = -1);
 
-/// Stores the types of a classification in the std::int8_t vertex property map
-/// critical_type_map_name(field_index) of a Surface_mesh (values of Critical_type: 0 regular,
-/// 1 minimum, 2 maximum, 3 saddle), overwriting an existing map of that name, and returns it.
-/// \pre the mesh has no removed vertices (vertex indices are the indices of the classification)
-/// \throws Input_error if the mesh has removed vertices or a different number of vertices
+/**
+ * \brief Writes the type of every vertex of a classification into a vertex property map of the
+ * mesh it was computed on, as `put(out, v, t)` with t the Critical_type value (0 regular,
+ * 1 minimum, 2 maximum, 3 saddle) converted to the map's value type.
+ *
+ * \tparam TriangleMesh a model of `VertexListGraph`
+ * \tparam VertexTypeMap a model of `WritablePropertyMap` with the vertex descriptor as key type and
+ *         an integer (or Critical_type) value type
+ * \param np optional `vertex_index_map`: the one the classification was computed with
+ * \throws Parameter_error if the classification does not have a type per vertex
+ */
+template <typename TriangleMesh, typename VertexTypeMap, typename NamedParameters = parameters::Default_named_parameters>
+void store_critical_types(const TriangleMesh& mesh, const Critical_points& critical, VertexTypeMap out,
+                          const NamedParameters& np = parameters::default_values()) {
+  using Value = typename boost::property_traits<VertexTypeMap>::value_type;
+  internal::put_per_vertex(
+      mesh, critical.number_of_vertices(), [&](std::size_t i) { return static_cast<Value>(critical.type[i]); }, out,
+      np, "store_critical_types");
+}
+
+/// For a Surface_mesh: creates (or overwrites) the std::int8_t vertex property map
+/// critical_type_map_name(field_index), fills it with store_critical_types() and returns it.
+/// \throws Parameter_error if the mesh has removed vertices or a different number of vertices
 Mesh::Property_map<Mesh::Vertex_index, std::int8_t> store_critical_types(Mesh& mesh, const Critical_points& critical,
                                                                          int field_index = -1);
 

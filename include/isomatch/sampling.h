@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace isomatch {
@@ -62,10 +63,32 @@ void geodesic_histogram(const double* distances, std::size_t count, double g_max
 /// The chi^2 distance of eq. (1), bins where both histograms are 0 skipped.
 double chi2_distance(const double* a, const double* b, int bins);
 
-/// The geodesic Voronoi label of every mesh vertex (the label of its nearest eSIG node, i.e. the
-/// index in sampling order of its nearest sample), stored in the Surface_mesh vertex property map
-/// "v:isomatch_voronoi_label" (std::uint32_t), which is returned. The mesh must be the one the
-/// graph was built on, without removed vertices.
+/// Name of the vertex property map that store_voronoi_labels() creates: "v:isomatch_voronoi_label".
+std::string voronoi_label_map_name();
+
+/**
+ * \brief Writes the geodesic Voronoi label of every mesh vertex (the label of its nearest eSIG
+ * node, i.e. the index in sampling order of its nearest sample) into a vertex property map of
+ * the mesh the graph was built on, as `put(out, v, label)`.
+ *
+ * \tparam TriangleMesh a model of `VertexListGraph`
+ * \tparam VertexLabelMap a model of `WritablePropertyMap` with the vertex descriptor as key type
+ *         and an unsigned integer value type
+ * \param np optional `vertex_index_map`: the one the graph was built with
+ * \throws Parameter_error if the graph was not built on a mesh of this many vertices
+ */
+template <typename TriangleMesh, typename VertexLabelMap, typename NamedParameters = parameters::Default_named_parameters>
+void store_voronoi_labels(const TriangleMesh& mesh, const Esig_graph& graph, const Shape_samples& samples,
+                          VertexLabelMap out, const NamedParameters& np = parameters::default_values()) {
+  internal::put_per_vertex(
+      mesh, graph.number_of_mesh_vertices(),
+      [&](std::size_t v) { return samples.voronoi.label[graph.link_nodes[graph.link_offsets[v]]]; }, out, np,
+      "store_voronoi_labels");
+}
+
+/// For a Surface_mesh: creates (or overwrites) the std::uint32_t vertex property map
+/// voronoi_label_map_name(), fills it with store_voronoi_labels() and returns it.
+/// \throws Parameter_error if the mesh has removed vertices or the graph was built on another mesh
 Mesh::Property_map<Mesh::Vertex_index, std::uint32_t> store_voronoi_labels(Mesh& mesh, const Esig_graph& graph,
                                                                           const Shape_samples& samples);
 

@@ -6,12 +6,14 @@
 #define ISOMATCH_SPECTRUM_H
 
 #include <isomatch/descriptor_parameters.h>
+#include <isomatch/exceptions.h>
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/mesh.h>
 #include <isomatch/parameters.h>
 
 #include <Eigen/Core>
 
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -94,10 +96,37 @@ Spectrum laplace_beltrami_spectrum(const TriangleMesh& mesh, const Spectrum_opti
   return internal::laplace_beltrami_spectrum(internal::to_triangle_arrays(mesh, np), options);
 }
 
-/// Stores eigenfunction i (1-based, as in the paper) in the vertex property map
-/// "v:isomatch_eigenfunction_<i>" (double) of a Surface_mesh, for i = 1..k. Existing maps of
-/// those names are overwritten. Requires a mesh without removed vertices (rows = vertex indices).
-void store_eigenfunctions(Mesh& mesh, const Spectrum& spectrum);
+/// Name of the vertex property map of eigenfunction i (1-based, as in the paper) that
+/// store_eigenfunctions() creates: "v:isomatch_eigenfunction_<i>".
+std::string eigenfunction_map_name(int i);
+
+/**
+ * \brief Writes eigenfunction i (1-based, as in the paper: f_1 is the constant) of a spectrum into
+ * a vertex property map of the mesh it was computed on, as `put(out, v, f_i(v))`.
+ *
+ * \tparam TriangleMesh a model of `VertexListGraph`
+ * \tparam VertexScalarMap a model of `WritablePropertyMap` with the vertex descriptor as key type
+ *         and a floating-point value type
+ * \param np optional `vertex_index_map`: the one the spectrum was computed with (the row of each
+ *        vertex; default the mesh's internal vertex index)
+ * \throws Parameter_error if i is not in 1..k or the spectrum does not have a row per vertex
+ */
+template <typename TriangleMesh, typename VertexScalarMap, typename NamedParameters = parameters::Default_named_parameters>
+void store_eigenfunction(const TriangleMesh& mesh, const Spectrum& spectrum, int i, VertexScalarMap out,
+                         const NamedParameters& np = parameters::default_values()) {
+  if (i < 1 || i > spectrum.eigenfunctions.cols())
+    throw Parameter_error("store_eigenfunction: eigenfunction " + std::to_string(i) + " asked for, the spectrum has " +
+                          std::to_string(spectrum.eigenfunctions.cols()));
+  internal::put_per_vertex(
+      mesh, static_cast<std::size_t>(spectrum.eigenfunctions.rows()),
+      [&](std::size_t row) { return spectrum.eigenfunctions(static_cast<Eigen::Index>(row), i - 1); }, out, np,
+      "store_eigenfunction");
+}
+
+/// For a Surface_mesh: creates (or overwrites) the double vertex property maps
+/// eigenfunction_map_name(i), i = 1..k, fills them with store_eigenfunction() and returns them in
+/// that order. \throws Parameter_error as store_eigenfunction()
+std::vector<Mesh::Property_map<Mesh::Vertex_index, double>> store_eigenfunctions(Mesh& mesh, const Spectrum& spectrum);
 
 }  // namespace isomatch
 

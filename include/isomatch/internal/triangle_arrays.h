@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace isomatch {
@@ -62,6 +63,27 @@ Triangle_arrays to_triangle_arrays(const TriangleMesh& mesh, const NamedParamete
                                 static_cast<std::uint32_t>(get(vim, target(next(h, mesh), mesh)))});
   }
   return arrays;
+}
+
+/// The writing side of to_triangle_arrays(): put(out, v, value(i)) for every vertex v of `mesh`,
+/// i its index in the same vertex index map (`vertex_index_map`, the mesh's internal one
+/// otherwise), for results computed on the arrays with `count` rows. Every store_*() function
+/// writes through it. Throws Parameter_error naming `what` when the mesh does not have `count`
+/// vertices or an index is out of range (results of another mesh, a mesh with removed vertices).
+template <typename FaceGraph, typename VertexMap, typename Value_of_index, typename NamedParameters>
+void put_per_vertex(const FaceGraph& mesh, std::size_t count, const Value_of_index& value, VertexMap out,
+                    const NamedParameters& np, const char* what) {
+  if (num_vertices(mesh) != count)
+    throw Parameter_error(std::string(what) + ": the mesh has " + std::to_string(num_vertices(mesh)) +
+                          " vertices, the results " + std::to_string(count) + " (not computed on this mesh?)");
+  const auto vim = CGAL::get_initialized_vertex_index_map(mesh, np);
+  for (auto v : vertices(mesh)) {
+    const std::size_t i = static_cast<std::size_t>(get(vim, v));
+    if (i >= count)
+      throw Parameter_error(std::string(what) + ": vertex index " + std::to_string(i) + " out of range (the mesh " +
+                            "has removed vertices, or the vertex index map is not 0..n-1)");
+    put(out, v, value(i));
+  }
 }
 
 }  // namespace internal
