@@ -294,6 +294,40 @@ void bind_descriptors(py::module_& m) {
       .def("contains_up_to_date", &Descriptor_database::contains_up_to_date, py::arg("name"), py::arg("mesh_path"),
            "Whether the descriptor of `name` exists, was written after mesh_path was last modified, and\n"
            "reads back: what a rerun of an index keeps instead of describing the mesh again.")
+      .def("index", [](const Descriptor_database& d, const std::vector<py::object>& files, unsigned threads, bool strict) {
+        std::vector<std::string> paths, names;
+        for (const py::object& file : files) {
+          paths.push_back(path_argument(file));
+          names.push_back(mesh_name_from_path(paths.back()));
+        }
+        Index_options options;
+        options.threads = threads;
+        options.strict = strict;
+        std::vector<Indexed_mesh> result;
+        {
+          py::gil_scoped_release release;
+          result = index_meshes(d, paths, names, options);
+        }
+        py::list entries;
+        for (const Indexed_mesh& mesh : result) {
+          py::dict entry;
+          entry["path"] = mesh.path;
+          entry["name"] = mesh.name;
+          entry["outcome"] = mesh.outcome == Indexed_mesh::Outcome::indexed ? "indexed"
+                             : mesh.outcome == Indexed_mesh::Outcome::kept  ? "kept"
+                                                                           : "failed";
+          entry["error"] = mesh.error;
+          entry["repairs"] = mesh.repairs;
+          entry["seconds"] = mesh.seconds;
+          entries.append(entry);
+        }
+        return entries;
+      }, py::arg("paths"), py::kw_only(), py::arg("threads") = 0, py::arg("strict") = false,
+      "Describes mesh files into the database as `isomatch index` does (isomatch::index_meshes()):\n"
+      "shapes named by their file stems, up-to-date descriptors kept, `threads` meshes at once (0: all\n"
+      "cores), a file that cannot be read or described reported, not raised. Returns one dict per\n"
+      "path: path, name, outcome ('indexed', 'kept' or 'failed'), error (starting with the path),\n"
+      "repairs (what validation repaired) and seconds.")
       .def("load", [](const Descriptor_database& d, const std::string& name) {
         py::gil_scoped_release release;
         return std::make_shared<Shape_descriptor>(d.load(name));

@@ -3,9 +3,11 @@
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/atomic_file.h>
 #include <isomatch/internal/parallel_for.h>
+#include <isomatch/mesh_io.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +17,7 @@
 #include <limits>
 #include <locale>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 
@@ -247,6 +250,51 @@ void Descriptor_database::add(const Shape_descriptor& descriptor) const {
                           descriptor.parameters.to_string() + "\nbut the database holds descriptors made with\n  " +
                           m_parameters.to_string());
   write_descriptor(path(descriptor.name), descriptor, m_isod_version);
+}
+
+std::vector<Indexed_mesh> index_meshes(const Descriptor_database& database, const std::vector<std::string>& paths,
+                                       const std::vector<std::string>& names, const Index_options& options) {
+  if (names.size() != paths.size())
+    throw Parameter_error("index_meshes: " + std::to_string(paths.size()) + " paths but " +
+                          std::to_string(names.size()) + " names");
+  std::vector<Indexed_mesh> result(paths.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    if (!Descriptor_database::is_valid_name(names[k]))
+      throw Parameter_error("index_meshes: '" + names[k] + "' (of " + paths[k] + ") cannot be a shape name");
+    result[k].path = paths[k];
+    result[k].name = names[k];
+    if (database.contains_up_to_date(names[k], paths[k])) result[k].outcome = Indexed_mesh::Outcome::kept;
+    else todo.push_back(k);
+  }
+  if (options.on_start) options.on_start(paths.size() - todo.size(), todo.size());
+  std::mutex report;
+  internal::parallel_for(todo.size(), options.threads, [&](std::size_t t) {
+    Indexed_mesh& entry = result[todo[t]];
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      Mesh_report mesh_report;
+      const Mesh mesh = read_mesh(entry.path, &mesh_report, parameters::strict(options.strict));
+      entry.repairs = std::move(mesh_report.changes);
+      Shape_descriptor descriptor = describe_shape(mesh, database.parameters());
+      descriptor.name = entry.name;
+      database.add(descriptor);
+      entry.outcome = Indexed_mesh::Outcome::indexed;
+    } catch (const std::bad_alloc&) {
+      entry.error = entry.path + ": out of memory";
+    } catch (const std::exception& e) {
+      // Reading errors name the file already; the pipeline's do not.
+      const std::string message = *e.what() ? e.what() : "unknown error";
+      entry.error = message.compare(0, entry.path.size(), entry.path) == 0 ? message : entry.path + ": " + message;
+    }
+    if (entry.outcome == Indexed_mesh::Outcome::failed) entry.repairs.clear();
+    entry.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (options.on_done) {
+      std::lock_guard<std::mutex> lock(report);
+      options.on_done(entry);
+    }
+  });
+  return result;
 }
 
 Database_merge_summary merge_descriptor_databases(const std::vector<std::string>& inputs, const std::string& output) {

@@ -5,6 +5,7 @@
 
 #include <isomatch/descriptor_database.h>
 #include <isomatch/exceptions.h>
+#include <isomatch/mesh_io.h>
 #include <isomatch/shape_generators.h>
 
 #include <chrono>
@@ -281,6 +282,51 @@ BOOST_AUTO_TEST_CASE(up_to_date_detection) {
   write_descriptor(db.path("sphere"), other);
   fs::last_write_time(db.path("sphere"), t0 + std::chrono::seconds(10));
   BOOST_TEST(!db.contains_up_to_date("sphere", mesh_path));
+}
+
+BOOST_AUTO_TEST_CASE(index_meshes_describes_keeps_and_reports) {
+  Temporary_folder folder("index_meshes");
+  const std::vector<std::string> paths = {folder / "sphere.off", folder / "torus.off", folder / "broken.off"};
+  write_off(make_icosphere(2), paths[0]);
+  write_off(make_torus(2.0, 0.7, 24, 12), paths[1]);
+  write_bytes(paths[2], "OFF\n3 1 0\n0 0 0\n1 0 0\n");  // truncated
+  const std::vector<std::string> names = {"sphere", "torus", "broken"};
+  const Descriptor_database db = Descriptor_database::create(folder / "db", small_parameters());
+  Index_options options;
+  options.threads = 2;
+  std::size_t started_kept = 99, started_todo = 99, done = 0;
+  options.on_start = [&](std::size_t kept, std::size_t todo) { started_kept = kept, started_todo = todo; };
+  options.on_done = [&](const Indexed_mesh&) { ++done; };
+  const std::vector<Indexed_mesh> first = index_meshes(db, paths, names, options);
+  BOOST_TEST(started_kept == 0u);
+  BOOST_TEST(started_todo == 3u);
+  BOOST_TEST(done == 3u);
+  BOOST_TEST_REQUIRE(first.size() == 3u);
+  BOOST_TEST((first[0].outcome == Indexed_mesh::Outcome::indexed));
+  BOOST_TEST((first[1].outcome == Indexed_mesh::Outcome::indexed));
+  BOOST_TEST((first[2].outcome == Indexed_mesh::Outcome::failed));
+  BOOST_TEST(first[2].error.rfind(paths[2], 0) == 0u);  // the message starts with the file
+  BOOST_TEST(db.names() == std::vector<std::string>({"sphere", "torus"}));
+  // The same descriptor as reading and describing the file by hand, byte for byte.
+  Shape_descriptor by_hand = describe_shape(read_mesh(paths[0]), small_parameters());
+  by_hand.name = "sphere";
+  write_descriptor(folder / "by_hand.isod", by_hand);
+  BOOST_TEST((read_bytes(db.path("sphere")) == read_bytes(folder / "by_hand.isod")));
+
+  // A second run keeps what is up to date and tries the broken file again.
+  const auto t0 = fs::last_write_time(paths[0]);
+  for (const auto& name : {"sphere", "torus"}) fs::last_write_time(db.path(name), t0 + std::chrono::seconds(10));
+  fs::last_write_time(paths[1], t0);
+  done = 0;
+  const std::vector<Indexed_mesh> second = index_meshes(db, paths, names, options);
+  BOOST_TEST(started_kept == 2u);
+  BOOST_TEST(started_todo == 1u);
+  BOOST_TEST(done == 1u);
+  BOOST_TEST((second[0].outcome == Indexed_mesh::Outcome::kept));
+  BOOST_TEST((second[2].outcome == Indexed_mesh::Outcome::failed));
+
+  BOOST_CHECK_THROW(index_meshes(db, paths, {"sphere"}), Parameter_error);
+  BOOST_CHECK_THROW(index_meshes(db, {paths[0]}, {"bad/name"}), Parameter_error);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -4,9 +4,9 @@
 #include <isomatch/descriptor_database.h>
 #include <isomatch/internal/atomic_file.h>
 #include <isomatch/internal/json_writer.h>
-#include <isomatch/internal/parallel_for.h>
 #include <isomatch/mesh_io.h>
 #include <isomatch/retrieval_evaluation.h>
+#include <isomatch/threads.h>
 
 #include <algorithm>
 #include <cctype>
@@ -18,6 +18,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -230,68 +231,47 @@ int run_index(int argc, char** argv) {
   const Descriptor_database database = Descriptor_database::create(
       args.value("o"), parameters, args.flag("compact") ? Isod_version::compact : Isod_version::full);
 
-  // Resume: keep the descriptors written by an earlier run, unless their mesh changed since.
-  std::vector<std::size_t> todo;
-  std::size_t kept = 0;
-  for (std::size_t k = 0; k < paths.size(); ++k) {
-    if (database.contains_up_to_date(names[k], paths[k])) ++kept;
-    else todo.push_back(k);
+  // Resume, one thread per mesh, failures listed (index_meshes()); the progress on stderr.
+  Index_options options;
+  options.threads = jobs;
+  options.strict = args.flag("strict");
+  std::unique_ptr<Progress> progress;
+  options.on_start = [&](std::size_t kept, std::size_t to_describe) {
+    if (kept > 0) std::cerr << "keeping " << kept << " up-to-date descriptor" << (kept > 1 ? "s" : "") << "\n";
+    progress = std::make_unique<Progress>(to_describe);
+  };
+  options.on_done = [&](const Indexed_mesh& mesh) { progress->done(mesh.name, mesh.error, mesh.seconds); };
+  const std::vector<Indexed_mesh> result = index_meshes(database, paths, names, options);
+
+  std::size_t indexed = 0, kept = 0, failed = 0;
+  for (const Indexed_mesh& mesh : result) {
+    indexed += mesh.outcome == Indexed_mesh::Outcome::indexed;
+    kept += mesh.outcome == Indexed_mesh::Outcome::kept;
+    failed += mesh.outcome == Indexed_mesh::Outcome::failed;
   }
-  if (kept > 0) std::cerr << "keeping " << kept << " up-to-date descriptor" << (kept > 1 ? "s" : "") << "\n";
-
-  // Each thread takes whole meshes; the stages inside one mesh are not split among them.
-  std::vector<std::string> errors(paths.size());
-  std::vector<std::vector<std::string>> repairs(paths.size());  // what validation changed, per mesh
-  Progress progress(todo.size());
-  internal::parallel_for(todo.size(), jobs, [&](std::size_t t) {
-    const std::size_t k = todo[t];
-    const Clock::time_point mesh_start = Clock::now();
-    try {
-      Mesh_report report;
-      const Mesh mesh = read_mesh(paths[k], &report, parameters::strict(args.flag("strict")));
-      repairs[k] = std::move(report.changes);
-      Shape_descriptor descriptor = about_file(paths[k], [&] {
-        return describe_shape(mesh, parameters);
-      });
-      descriptor.name = names[k];
-      database.add(descriptor);
-    } catch (const std::bad_alloc&) {
-      errors[k] = "out of memory";
-    } catch (const std::exception& e) {
-      errors[k] = e.what();
-      if (errors[k].empty()) errors[k] = "unknown error";
-    }
-    progress.done(names[k], errors[k], seconds_since(mesh_start));
-  });
-
-  std::size_t failed = 0;
-  for (const auto& e : errors) failed += !e.empty();
-  const std::size_t indexed = todo.size() - failed;
   const double seconds = seconds_since(start);
   if (failed > 0) {
     std::cerr << "isomatch index: " << failed << " mesh" << (failed > 1 ? "es" : "") << " failed (not indexed):\n";
-    for (std::size_t k = 0; k < paths.size(); ++k)
-      if (!errors[k].empty())  // messages usually name the file already
-        std::cerr << "  " << (errors[k].compare(0, paths[k].size(), paths[k]) == 0 ? "" : paths[k] + ": ") << errors[k]
-                  << "\n";
+    for (const Indexed_mesh& mesh : result)
+      if (mesh.outcome == Indexed_mesh::Outcome::failed) std::cerr << "  " << mesh.error << "\n";
   }
   // Printed after the run rather than as each mesh finishes, so that threads do not interleave them.
-  for (std::size_t k = 0; k < paths.size(); ++k)
-    if (errors[k].empty())
-      for (const auto& change : repairs[k]) std::cerr << paths[k] << ": validation: " << change << "\n";
+  for (const Indexed_mesh& mesh : result)
+    for (const auto& change : mesh.repairs) std::cerr << mesh.path << ": validation: " << change << "\n";
   if (args.flag("json")) {
     internal::Json_writer json(std::cout);
     json.begin_object()
         .key("indexed").value(std::uint64_t(indexed))
         .key("kept").value(std::uint64_t(kept))
         .key("failed").begin_array();
-    for (std::size_t k = 0; k < paths.size(); ++k)
-      if (!errors[k].empty()) json.begin_object().key("file").value(paths[k]).key("error").value(errors[k]).end_object();
+    for (const Indexed_mesh& mesh : result)
+      if (mesh.outcome == Indexed_mesh::Outcome::failed)
+        json.begin_object().key("file").value(mesh.path).key("error").value(mesh.error).end_object();
     json.end_array().key("changed").begin_array();
-    for (std::size_t k = 0; k < paths.size(); ++k)
-      if (errors[k].empty() && !repairs[k].empty()) {
-        json.begin_object().key("file").value(paths[k]).key("changes").begin_array();
-        for (const auto& change : repairs[k]) json.value(change);
+    for (const Indexed_mesh& mesh : result)
+      if (!mesh.repairs.empty()) {
+        json.begin_object().key("file").value(mesh.path).key("changes").begin_array();
+        for (const auto& change : mesh.repairs) json.value(change);
         json.end_array().end_object();
       }
     json.end_array().key("seconds").value(seconds).end_object();

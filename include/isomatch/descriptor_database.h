@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,42 @@ class Descriptor_database {
   Descriptor_parameters m_parameters;
   Isod_version m_isod_version;
 };
+
+/// What index_meshes() did with one mesh file.
+struct Indexed_mesh {
+  enum class Outcome { indexed, kept, failed };
+  std::string path;                  ///< the mesh file
+  std::string name;                  ///< the shape name, its descriptor's
+  Outcome outcome = Outcome::failed;
+  std::string error;                 ///< failed: why, starting with the path
+  std::vector<std::string> repairs;  ///< indexed: what validation repaired (Mesh_report::changes)
+  double seconds = 0;                ///< indexed or failed: reading and describing the mesh
+};
+
+/// Settings of index_meshes().
+struct Index_options {
+  unsigned threads = 0;  ///< meshes described at once (0: all cores, see set_thread_limit())
+  bool strict = false;   ///< refuse meshes with repairable defects (read_mesh()'s `strict`)
+  /// Called once, before any mesh is described, with the number of descriptors kept and of
+  /// meshes to describe (e.g. to size a progress bar).
+  std::function<void(std::size_t kept, std::size_t to_describe)> on_start;
+  /// Called as each described mesh finishes (from the worker threads, one call at a time), e.g.
+  /// for a progress bar; not for the meshes kept.
+  std::function<void(const Indexed_mesh&)> on_done;
+};
+
+/// Describes mesh files into a database with its parameters and layout, resuming an earlier
+/// run: a shape whose descriptor is up to date (Descriptor_database::contains_up_to_date()) is
+/// kept, every other one read (read_mesh(), repairs reported), described and added, each thread
+/// taking whole meshes. A mesh that cannot be read or described is reported as failed, not
+/// thrown, so that one bad file does not stop a collection.
+/// @param paths the mesh files
+/// @param names their shape names (the same count; mesh_name_from_path() is the usual choice)
+/// @return one entry per path, in the order of `paths`
+/// @throws Parameter_error if `names` and `paths` differ in size or a name is not
+///         Descriptor_database::is_valid_name()
+std::vector<Indexed_mesh> index_meshes(const Descriptor_database& database, const std::vector<std::string>& paths,
+                                       const std::vector<std::string>& names, const Index_options& options = {});
 
 /// What merge_descriptor_databases() did.
 struct Database_merge_summary {

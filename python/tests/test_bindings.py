@@ -351,6 +351,20 @@ def test_database_equals_the_tool(meshes, tool, tmp_path):
     assert isomatch.Database(tmp_path / "python_db").parameters == db.parameters
 
 
+def test_index_equals_the_tool_and_resumes(meshes, tool, tmp_path):
+    tool("index", *meshes.values(), "-o", tmp_path / "tool_db", *SMALL_OPTIONS)
+    db = isomatch.Database(tmp_path / "python_db", **SMALL)
+    broken = tmp_path / "broken.off"
+    broken.write_text("OFF\n3 1 0\n0 0 0\n")
+    first = db.index([*meshes.values(), broken], threads=2)
+    assert [e["outcome"] for e in first] == ["indexed"] * len(meshes) + ["failed"]
+    assert first[-1]["name"] == "broken" and first[-1]["error"].startswith(str(broken))
+    for name in meshes:
+        assert (tmp_path / "python_db" / f"{name}.isod").read_bytes() == (tmp_path / "tool_db" / f"{name}.isod").read_bytes()
+    again = db.index(list(meshes.values()))
+    assert [e["outcome"] for e in again] == ["kept"] * len(meshes)
+
+
 def test_query_exact_and_candidates_equal_the_tool(meshes, tool, tmp_path):
     tool("index", *meshes.values(), "-o", tmp_path / "db", *SMALL_OPTIONS)
     db = isomatch.Database(tmp_path / "db")
