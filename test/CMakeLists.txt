@@ -44,3 +44,13 @@ if(NOT ISOMATCH_SANITIZE AND NOT ISOMATCH_FUZZ)
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
 endif()
+
+# The public headers' documentation builds without a Doxygen warning (check_public_docs.cmake).
+find_program(ISOMATCH_DOXYGEN doxygen)
+if(ISOMATCH_DOXYGEN AND NOT ISOMATCH_SANITIZE AND NOT ISOMATCH_FUZZ)
+  add_test(NAME doc_public_headers COMMAND ${CMAKE_COMMAND} -DDOXYGEN=${ISOMATCH_DOXYGEN}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/doc_check
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_public_docs.cmake)
+elseif(NOT ISOMATCH_DOXYGEN)
+  message(STATUS "doxygen not found: the documentation check (test doc_public_headers) is left out")
+endif()

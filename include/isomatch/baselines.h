@@ -66,6 +66,7 @@ double rusa08_dissimilarity(const Descriptor_matrix& a, const Descriptor_matrix&
 /// sample points, divided by their mean (Osada et al.'s scale normalization of D2), in `bins`
 /// bins over [0, 3] (larger ratios fall in the last bin), normalized to sum 1.
 /// @param distances symmetric N x N geodesic distances, N >= 2, not all zero
+/// @param bins the histogram's bins, at least 1
 /// @throws Parameter_error on a non-square or non-finite matrix, N < 2, bins < 1 or all-zero
 ///         distances
 Eigen::VectorXd geodesic_g2_distribution(const Eigen::MatrixXd& distances, int bins = 64);

@@ -27,6 +27,7 @@ enum class Critical_type : std::int8_t { regular = 0, minimum = 1, maximum = 2, 
 
 /// Options of the compiled core; the named parameters of the face-graph front end map onto them.
 struct Critical_point_options {
+  /// How critical points are simplified (persistence by default).
   Critical_point_simplification critical_point_simplification = descriptor_defaults::critical_point_simplification;
   /// epsilon = epsilon_ratio * max over edges |f(i) - f(j)| (the paper's 0.2). Non-negative.
   double epsilon_ratio = descriptor_defaults::epsilon_ratio;
@@ -39,14 +40,16 @@ struct Critical_points {
   /// Multiplicity m of each saddle (its mixed link has 2 + 2m vertices on the surface, or on the
   /// doubled surface for a boundary vertex, see classify_critical_points()); 0 for other types.
   std::vector<int> saddle_multiplicity;
-  std::size_t minima = 0;
-  std::size_t maxima = 0;
+  std::size_t minima = 0;  ///< number of minima
+  std::size_t maxima = 0;  ///< number of maxima
   /// Saddles counted with multiplicity, as in the Euler relation.
   std::size_t saddles = 0;
   /// The threshold used (0 for `Critical_point_simplification::none`), in units of the field.
   double epsilon = 0;
+  /// The simplification that was applied.
   Critical_point_simplification critical_point_simplification = Critical_point_simplification::persistence;
 
+  /// The number of vertices classified.
   std::size_t number_of_vertices() const { return type.size(); }
   /// Vertices of the given type, increasing.
   std::vector<std::uint32_t> vertices_of_type(Critical_type t) const {
@@ -55,7 +58,9 @@ struct Critical_points {
       if (type[v] == t) result.push_back(static_cast<std::uint32_t>(v));
     return result;
   }
+  /// Minimum vertices, increasing.
   std::vector<std::uint32_t> minimum_vertices() const { return vertices_of_type(Critical_type::minimum); }
+  /// Maximum vertices, increasing.
   std::vector<std::uint32_t> maximum_vertices() const { return vertices_of_type(Critical_type::maximum); }
   /// Saddle vertices, each listed once whatever its multiplicity.
   std::vector<std::uint32_t> saddle_vertices() const { return vertices_of_type(Critical_type::saddle); }
@@ -223,6 +228,7 @@ struct Euler_relation {
   long euler_characteristic = 0;  ///< chi = V - E + F of the mesh (2 - 2g - b per component)
   /// The paper's left-hand side, minima - saddles + maxima over all vertices.
   long critical_sum() const { return interior_sum + boundary_sum; }
+  /// Whether the relation holds (on the doubled surface when there is a boundary).
   bool holds() const { return 2 * interior_sum + boundary_sum == 2 * euler_characteristic; }
 };
 
@@ -262,6 +268,9 @@ std::string critical_type_map_name(int field_index = -1);
  * \tparam TriangleMesh a model of `VertexListGraph`
  * \tparam VertexTypeMap a model of `WritablePropertyMap` with the vertex descriptor as key type and
  *         an integer (or Critical_type) value type
+ * \param mesh the mesh the classification was computed on
+ * \param critical the classification
+ * \param out the map written
  * \param np optional `vertex_index_map`: the one the classification was computed with
  * \throws Parameter_error if the classification does not have a type per vertex
  */

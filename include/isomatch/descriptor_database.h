@@ -130,10 +130,11 @@ class Descriptor_database {
 
 /// What index_meshes() did with one mesh file.
 struct Indexed_mesh {
+  /// Described and added; up to date already and kept; not read or not described.
   enum class Outcome { indexed, kept, failed };
   std::string path;                  ///< the mesh file
   std::string name;                  ///< the shape name, its descriptor's
-  Outcome outcome = Outcome::failed;
+  Outcome outcome = Outcome::failed; ///< what became of it
   std::string error;                 ///< failed: why, starting with the path
   std::vector<std::string> repairs;  ///< indexed: what validation repaired (Mesh_report::changes)
   double seconds = 0;                ///< indexed or failed: reading and describing the mesh
@@ -156,8 +157,10 @@ struct Index_options {
 /// kept, every other one read (read_mesh(), repairs reported), described and added, each thread
 /// taking whole meshes. A mesh that cannot be read or described is reported as failed, not
 /// thrown, so that one bad file does not stop a collection.
+/// @param database the database (its parameters and layout are used)
 /// @param paths the mesh files
 /// @param names their shape names (the same count; mesh_name_from_path() is the usual choice)
+/// @param options threads, strict reading, progress callbacks
 /// @return one entry per path, in the order of `paths`
 /// @throws Parameter_error if `names` and `paths` differ in size or a name is not
 ///         Descriptor_database::is_valid_name()

@@ -57,10 +57,13 @@ enum class Descriptor_distance {
   biharmonic
 };
 
-/// The text name of an enumerator ("persistence", "ours", ...).
+/// @{
+/// The text name of an enumerator ("persistence", "ours", "diffusion", ...): the one of the
+/// tool's options, the manifest and Python.
 const char* enumerator_name(Critical_point_simplification value);
 const char* enumerator_name(Sampling_strategy value);
 const char* enumerator_name(Descriptor_distance value);
+/// @}
 
 /// The default of every descriptor parameter (internal/descriptor_parameter_list.h), for the
 /// stages' own option structs.
@@ -82,6 +85,7 @@ struct Descriptor_parameters {
 
   /// Member by member (doubles compared exactly).
   bool operator==(const Descriptor_parameters& other) const;
+  /// Not operator==().
   bool operator!=(const Descriptor_parameters& other) const { return !(*this == other); }
   /// One line "name=value ..." naming every parameter in the order of the list, for messages and
   /// database manifests: booleans as 0/1, reals with 17 significant digits, enumerations by

@@ -30,13 +30,18 @@ constexpr int stored_eigenvalues = 11;
 /// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
 /// than the sum of the stages.
 struct Stage_timings {
-  double spectrum = 0, critical_points = 0, esig = 0, sampling = 0, descriptors = 0, total = 0;
+  double spectrum = 0;         ///< the Laplace-Beltrami eigenpairs
+  double critical_points = 0;  ///< critical points and the anchors' clustering
+  double esig = 0;             ///< the eSIG
+  double sampling = 0;         ///< the sample set Q
+  double descriptors = 0;      ///< PSSDs, reference distances, FV and sorted features
+  double total = 0;            ///< the whole describe_shape(), reading excluded
 };
 
 /// The descriptor of one shape.
 struct Shape_descriptor {
   std::string name;                        ///< shape name (file stem)
-  Descriptor_parameters parameters;
+  Descriptor_parameters parameters;        ///< the parameters that produced it
   /// r x (B+4) PSSDs of the reference points, in sampling order: B histogram bins, b_max,
   /// b_max - b_min, mean squared normalized distance to Q, surface variation of the Voronoi cell.
   Descriptor_matrix pssd;
@@ -50,7 +55,7 @@ struct Shape_descriptor {
   /// |Q|: samples.size(), except in a descriptor read from a compact `.isod` file, which keeps
   /// the positions of the first r samples only
   std::size_t number_of_samples = 0;
-  std::size_t anchors = 0;
+  std::size_t anchors = 0;                 ///< how many of the first samples are anchors
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
   double g_max = 0;                        ///< largest geodesic distance among Q (mesh units)
   double area = 0;                         ///< surface area (mesh units)
@@ -62,25 +67,28 @@ struct Shape_descriptor {
   /// sorted_pssd_feature() of the PSSDs, the feature of Matching_method::sorted: computed here
   /// and by read_descriptor() (derived from the PSSDs, so not stored in the file)
   Eigen::VectorXd sorted_feature;
-  Stage_timings timings;
+  Stage_timings timings;                   ///< seconds per stage (not stored in `.isod` files)
 
+  /// r, the rows of the PSSD matrix.
   std::size_t number_of_references() const { return static_cast<std::size_t>(pssd.rows()); }
 };
 
 /// What the pipeline computed on the way, for export and for the baselines of the benchmark.
 struct Shape_analysis {
-  Spectrum spectrum;
-  Esig_graph graph;
-  Anchor_points anchors;
-  Shape_samples samples;
+  Spectrum spectrum;      ///< the eigenpairs (as many as the descriptor's uses need)
+  Esig_graph graph;       ///< the eSIG
+  Anchor_points anchors;  ///< the anchors (empty unless the sampling is `ours`)
+  Shape_samples samples;  ///< Q, its distance fields and Voronoi diagram
 };
 
+/// @{
 /// The settings of each stage among the descriptor parameters (members of the same names).
 Spectrum_options spectrum_options(const Descriptor_parameters& parameters);
 Critical_point_options critical_point_options(const Descriptor_parameters& parameters);
 Esig_options esig_options(const Descriptor_parameters& parameters);
 Sampling_options sampling_options(const Descriptor_parameters& parameters);
 Spectral_distance_options spectral_distance_options(const Descriptor_parameters& parameters);
+/// @}
 
 namespace internal {
 /// The compiled pipeline: every describe_shape() overload ends here.
@@ -189,6 +197,7 @@ void write_descriptor(const std::string& path, const Shape_descriptor& descripto
 /// the file if it is missing, truncated, corrupted (checksum), of another format version, or
 /// holds inconsistent sizes, non-finite values, or PSSD values or normalized reference geodesic
 /// distances outside [0, 1].
+/// @param path the file
 /// @param version if not null, receives the file's `.isod` format version
 Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* version = nullptr);
 

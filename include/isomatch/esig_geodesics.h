@@ -32,7 +32,7 @@ using node_index = std::uint32_t;
 
 /// Weight of a graph edge: the Euclidean length of the segment between its two nodes.
 struct Esig_edge {
-  double weight = 0;
+  double weight = 0;  ///< the length
 };
 
 /// What the construction found and removed (for reports and tests).
@@ -55,8 +55,10 @@ struct Esig_statistics {
  * interpolates linearly to the nodes.
  */
 struct Esig_graph {
+  /// Boost.Graph's CSR graph, node indices as vertices, Esig_edge as edge property.
   using Graph = boost::compressed_sparse_row_graph<boost::directedS, boost::no_property, Esig_edge,
                                                    boost::no_property, node_index, std::uint32_t>;
+  /// "No such node, face or vertex".
   static constexpr std::uint32_t invalid = std::numeric_limits<std::uint32_t>::max();
 
   std::vector<std::array<double, 3>> positions;    ///< node positions
@@ -71,13 +73,15 @@ struct Esig_graph {
   /// at Euclidean distances link_distances[...], nearest first. A vertex that is not a node gets
   /// its distances through them (see `node_to_vertex_distances`).
   std::vector<std::uint32_t> link_offsets;
-  std::vector<node_index> link_nodes;
-  std::vector<double> link_distances;
+  std::vector<node_index> link_nodes;  ///< see link_offsets
+  std::vector<double> link_distances;  ///< see link_offsets
   /// The weighted graph; out_edges(i, graph) lists both directions of every undirected edge.
   Graph graph;
-  Esig_statistics statistics;
+  Esig_statistics statistics;  ///< what the construction found (sizes, rejected edges, repairs)
 
+  /// The number of nodes.
   std::size_t number_of_nodes() const { return positions.size(); }
+  /// The number of vertices of the mesh the graph was built on.
   std::size_t number_of_mesh_vertices() const { return vertex_nodes.size(); }
   /// Undirected edges (each is stored as two arcs in `graph`).
   std::size_t number_of_edges() const { return boost::num_edges(graph) / 2; }
@@ -86,11 +90,11 @@ struct Esig_graph {
 /// Construction parameters of the compiled core; the named parameters of `build_esig` map onto
 /// these fields (see there for their meaning and the reasons of the defaults).
 struct Esig_options {
-  std::size_t esig_surface_points = descriptor_defaults::esig_surface_points;
-  bool esig_use_mesh_vertices = descriptor_defaults::esig_use_mesh_vertices;
-  int esig_neighbors = descriptor_defaults::esig_neighbors;
-  std::uint64_t random_seed = descriptor_defaults::random_seed;
-  int number_of_threads = 0;
+  std::size_t esig_surface_points = descriptor_defaults::esig_surface_points;    ///< surface points as nodes
+  bool esig_use_mesh_vertices = descriptor_defaults::esig_use_mesh_vertices;     ///< the mesh vertices as nodes too
+  int esig_neighbors = descriptor_defaults::esig_neighbors;                      ///< k of the spheres of influence
+  std::uint64_t random_seed = descriptor_defaults::random_seed;                  ///< seed of the surface points
+  int number_of_threads = 0;  ///< TBB threads of the construction (0: all, see set_thread_limit()); same result for any
 };
 
 namespace internal {

@@ -314,10 +314,10 @@ class Fiedler_database {
   /// Reserves memory for `count` vectors.
   void reserve(std::size_t count);
 
-  std::size_t size() const { return m_size; }
-  std::size_t feature_length() const { return m_feature_length; }
-  std::size_t block_size() const { return m_block_size; }
-  Feature_storage storage() const { return m_storage; }
+  std::size_t size() const { return m_size; }                      ///< number of vectors
+  std::size_t feature_length() const { return m_feature_length; }  ///< L, the values of a vector
+  std::size_t block_size() const { return m_block_size; }          ///< c, the values of one PSSD row
+  Feature_storage storage() const { return m_storage; }            ///< float32 or 16-bit fixed point
   /// Values between the starts of two consecutive stored vectors (L rounded up to 32).
   std::size_t stride() const { return m_stride; }
   /// Bytes of stored feature data (with the row sums of uint16 storage).

@@ -28,11 +28,11 @@ namespace isomatch {
 struct Mesh_report {
   std::string source;                     ///< file name (or the name given to an in-memory soup)
   std::size_t input_vertices = 0;         ///< as declared/read from the file
-  std::size_t input_faces = 0;
+  std::size_t input_faces = 0;            ///< as declared/read from the file
   std::size_t triangulated_polygons = 0;  ///< faces with more than 3 corners, split into triangles
-  std::size_t merged_duplicate_points = 0;
-  std::size_t removed_duplicate_faces = 0;
-  std::size_t removed_isolated_vertices = 0;
+  std::size_t merged_duplicate_points = 0;    ///< points at the same position as an earlier one, merged
+  std::size_t removed_duplicate_faces = 0;    ///< faces with the same corners as an earlier one
+  std::size_t removed_isolated_vertices = 0;  ///< points no face uses
   std::size_t reoriented_faces = 0;       ///< faces flipped to make the orientation consistent
   std::size_t components = 0;             ///< connected components found
   std::size_t dropped_component_vertices = 0;  ///< vertices of components not kept
@@ -56,8 +56,8 @@ struct Mesh_report {
 
 /// A polygon soup: points and polygons as indices into them (any number of corners).
 struct Polygon_soup {
-  std::vector<std::array<double, 3>> points;
-  std::vector<std::vector<std::size_t>> polygons;
+  std::vector<std::array<double, 3>> points;       ///< x, y, z
+  std::vector<std::vector<std::size_t>> polygons;  ///< corner indices into `points`
 };
 
 /// Reads the points and polygons of a mesh file without validating them. The format comes from

@@ -89,12 +89,15 @@ class Packed_database {
   /// @throws Input_error naming the file if they differ (a damaged file)
   void verify() const;
 
+  /// @{
+  /// Movable, not copyable (it owns the mapping).
   Packed_database(Packed_database&&) noexcept;
   Packed_database& operator=(Packed_database&&) noexcept;
+  /// @}
   ~Packed_database();
 
-  const std::string& path() const;
-  const Descriptor_parameters& parameters() const;
+  const std::string& path() const;                  ///< the file
+  const Descriptor_parameters& parameters() const;  ///< the parameters of every descriptor in it
   /// Number of shapes.
   std::size_t size() const;
   /// r, the number of reference points of every shape.

@@ -28,13 +28,19 @@ using CGAL::internal_np::random_seed_t;
 /// `base` (CGAL's lookup walks `NP::base`), hence `cgal_parameters` here.
 template <typename T, typename Tag, typename Base = CGAL::internal_np::No_property>
 struct Named_function_parameters : CGAL::Named_function_parameters<T, Tag, Base> {
-  using cgal_parameters = CGAL::Named_function_parameters<T, Tag, Base>;
-  using self = Named_function_parameters<T, Tag, Base>;
+  using cgal_parameters = CGAL::Named_function_parameters<T, Tag, Base>;  ///< the CGAL pack it is
+  using self = Named_function_parameters<T, Tag, Base>;                    ///< this type
 
+  /// An empty pack.
   Named_function_parameters() = default;
+  /// A pack of one value.
   explicit Named_function_parameters(const T& v) : cgal_parameters(v) {}
+  /// The value `v` in front of the pack `b`.
   Named_function_parameters(const T& v, const Base& b) : cgal_parameters(v, b) {}
 
+// One chain method per CGAL parameter. Doxygen (which defines ISOMATCH_DOXYGEN) skips CGAL's
+// list: each function's comment documents the parameters it reads.
+#ifndef ISOMATCH_DOXYGEN
 #define CGAL_add_named_parameter(X, Y, Z)                                   \
   template <typename K>                                                     \
   Named_function_parameters<K, CGAL::internal_np::X, self> Z(const K& k) const { \
@@ -42,6 +48,7 @@ struct Named_function_parameters : CGAL::Named_function_parameters<T, Tag, Base>
   }
 #include <CGAL/STL_Extension/internal/parameters_interface.h>
 #undef CGAL_add_named_parameter
+#endif
 
 #define ISOMATCH_add_named_parameter(X, Y, Z)                                \
   template <typename K>                                                      \
@@ -54,7 +61,9 @@ struct Named_function_parameters : CGAL::Named_function_parameters<T, Tag, Base>
 
 namespace parameters {
 
+/// The type of an empty pack: every parameter takes its default.
 using Default_named_parameters = CGAL::parameters::Default_named_parameters;
+/// An empty pack, the default argument of every function with named parameters.
 inline Default_named_parameters default_values() { return Default_named_parameters(); }
 
 using CGAL::parameters::choose_parameter;
@@ -70,6 +79,7 @@ using CGAL::parameters::is_default_parameter;
 #undef ISOMATCH_add_named_parameter
 
 // CGAL's own parameters, started from isomatch's namespace so that ours can follow them.
+#ifndef ISOMATCH_DOXYGEN
 #define CGAL_add_named_parameter(X, Y, Z)                              \
   template <typename K>                                                \
   Named_function_parameters<K, CGAL::internal_np::X> Z(const K& k) {   \
@@ -77,6 +87,7 @@ using CGAL::parameters::is_default_parameter;
   }
 #include <CGAL/STL_Extension/internal/parameters_interface.h>
 #undef CGAL_add_named_parameter
+#endif
 
 }  // namespace parameters
 }  // namespace isomatch

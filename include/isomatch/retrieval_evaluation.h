@@ -54,9 +54,14 @@ constexpr std::size_t precision_recall_levels = 20;
 struct Query_retrieval_measures {
   std::size_t query = 0;     ///< row index of the query
   std::size_t relevant = 0;  ///< R = C-1, the shapes of the query's class other than itself
-  double nn = 0, first_tier = 0, second_tier = 0, e_measure = 0, dcg = 0;
+  double nn = 0;           ///< 1 if the nearest other shape is relevant, else 0
+  double first_tier = 0;   ///< relevant shapes among the R nearest, over R
+  double second_tier = 0;  ///< relevant shapes among the 2R nearest, over R
+  double e_measure = 0;    ///< the E-measure of the 32 nearest
+  double dcg = 0;          ///< discounted cumulative gain, normalized
   double average_precision = 0;  ///< equals p100
-  double p50 = 0, p100 = 0;
+  double p50 = 0;          ///< average precision over recall [0, 50%] (see Retrieval_measures)
+  double p100 = 0;         ///< average precision over recall [0, 100%]
   /// Interpolated precision at recall i/20, i = 1..20 (index i-1).
   std::vector<double> interpolated_precision;
 };
@@ -164,8 +169,8 @@ Retrieval_measures evaluate_retrieval(const Eigen::MatrixXd& dissimilarity,
 
 /// A dissimilarity matrix with the names of its shapes (rows and columns in the same order).
 struct Dissimilarity_table {
-  std::vector<std::string> names;
-  Eigen::MatrixXd values;
+  std::vector<std::string> names;  ///< the shapes, the order of the rows and of the columns
+  Eigen::MatrixXd values;          ///< values(i, j): the dissimilarity of shape i to shape j
 };
 
 /// Reads a dissimilarity matrix CSV:

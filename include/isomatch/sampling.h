@@ -21,7 +21,7 @@ namespace isomatch {
 
 /// The sampling's settings: the Descriptor_parameters of the same names (see there).
 struct Sampling_options {
-  Sampling_strategy sampling_strategy = descriptor_defaults::sampling_strategy;
+  Sampling_strategy sampling_strategy = descriptor_defaults::sampling_strategy;  ///< ours, fps or uniform
   /// Eigenfunctions 2..number_of_eigenfunctions give the anchors (their maxima and minima).
   int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;
   /// g_t = the smallest geodesic distance among this many plain FPS points (§3.2).
@@ -51,7 +51,7 @@ struct Shape_samples {
   double g_max = 0;                   ///< the largest of them
   Geodesic_voronoi voronoi;           ///< the geodesic Voronoi diagram of Q on the eSIG
   std::size_t rejected_candidates = 0;///< Voronoi vertices that failed the chi^2 test
-  std::size_t number_of_samples() const { return nodes.size(); }
+  std::size_t number_of_samples() const { return nodes.size(); }  ///< |Q|
 };
 
 /// Histogram H(p, Q) of eq. (4): the distances from p to the samples, in B bins over (0, g_max],
@@ -74,6 +74,10 @@ std::string voronoi_label_map_name();
  * \tparam TriangleMesh a model of `VertexListGraph`
  * \tparam VertexLabelMap a model of `WritablePropertyMap` with the vertex descriptor as key type
  *         and an unsigned integer value type
+ * \param mesh the mesh the graph was built on
+ * \param graph the eSIG
+ * \param samples the sample set Q (its Voronoi diagram)
+ * \param out the map written
  * \param np optional `vertex_index_map`: the one the graph was built with
  * \throws Parameter_error if the graph was not built on a mesh of this many vertices
  */

@@ -62,6 +62,7 @@ Mesh make_flat_strip(double length, double width, int nx, int ny);
 /// smooth surfaces, and an edge of the rolled mesh is a chord of the arc whose length is the flat
 /// edge's.
 ///
+/// @param length, width, nx, ny the flat strip (make_flat_strip())
 /// @param radius cylinder radius, with length < 2 pi radius so that the rolled strip does not
 ///        close up or overlap itself
 /// @throws Parameter_error as make_rectangle, or if the strip does not fit around the cylinder
@@ -101,7 +102,7 @@ struct Synthetic_shape {
   std::string name;        ///< class name and pose index, e.g. "human_3"
   std::string class_name;  ///< one of synthetic_class_names(), e.g. "human"
   int pose = 0;            ///< pose index, 0 being the rest pose
-  Mesh mesh;
+  Mesh mesh;               ///< the surface
   /// Ground-truth correspondences between the poses of a class: the tips of the class's limbs
   /// (the leaves of its skeleton: head, hands, feet, fingertips, tentacle tips, ...), in the
   /// same order in every pose, each the point of the smooth surface at the far end of its limb

@@ -41,6 +41,10 @@ namespace internal {
 /// fewer), phi_k interpolated linearly in the face of the node (its barycentric coordinates), so
 /// that the Euclidean distance between two rows is the spectral distance of the two points.
 /// @param mesh the mesh of the spectrum and of the graph
+/// @param spectrum its eigenpairs
+/// @param graph its eSIG
+/// @param nodes the nodes to embed (rows in this order)
+/// @param options the distance, its time and eigenpairs
 /// @throws Parameter_error if options.distance is geodesic, Invalid_mesh_error if no eigenvalue
 ///         of the spectrum is non-zero (too few eigenpairs for the number of components)
 Eigen::MatrixXd spectral_embedding(const Triangle_arrays& mesh, const Spectrum& spectrum, const Esig_graph& graph,

@@ -31,9 +31,10 @@ struct Spectrum {
   int recovered_multiplicities = 0; ///< eigenpairs the multiplicity check added
 };
 
+/// Settings of laplace_beltrami_spectrum()'s compiled core; the named parameters map onto them.
 struct Spectrum_options {
   int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;  ///< k, including the constant one
-  bool lumped_mass = descriptor_defaults::lumped_mass;
+  bool lumped_mass = descriptor_defaults::lumped_mass;  ///< diagonal (lumped) mass matrix instead of the consistent one
   double tolerance = 1e-10;          ///< relative residual tolerance of the Lanczos iteration
   int max_iterations = 1000;         ///< restart cap; Solver_error beyond it
 };
@@ -107,6 +108,10 @@ std::string eigenfunction_map_name(int i);
  * \tparam TriangleMesh a model of `VertexListGraph`
  * \tparam VertexScalarMap a model of `WritablePropertyMap` with the vertex descriptor as key type
  *         and a floating-point value type
+ * \param mesh the mesh the spectrum was computed on
+ * \param spectrum the eigenpairs
+ * \param i which eigenfunction, 1..k
+ * \param out the map written
  * \param np optional `vertex_index_map`: the one the spectrum was computed with (the row of each
  *        vertex; default the mesh's internal vertex index)
  * \throws Parameter_error if i is not in 1..k or the spectrum does not have a row per vertex
