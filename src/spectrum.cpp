@@ -134,6 +134,93 @@ Spectrum dense_spectrum(const Sparse& stiffness, const Sparse& mass, int k) {
   return spectrum;
 }
 
+/// The Ritz pairs of the shift-invert operator, nu = 1 / (lambda - sigma) descending, and the
+/// vectors g of the standard problem (f = P^T L^-T g / sqrt(nu)).
+struct Ritz_pairs {
+  Eigen::VectorXd nu;
+  Eigen::MatrixXd g;
+};
+
+/// The multiplicity check: the largest nu orthogonal to everything found must not beat the k-th
+/// one; otherwise Lanczos missed a copy of a repeated eigenvalue, which is added before looking
+/// again. Sylvester's law of inertia answers "was anything missed?" first, for one factorization
+/// instead of a search (measured: michael0, k = 11, the search cost as much as the solve). When it
+/// counts exactly the eigenvalues found, the search could only end at once without a change, so
+/// it is skipped; otherwise (or when the count is not clear-cut) it runs. The search: a coarse one
+/// first (tolerance 1e-4, 10 vectors: half the operator applications): without a missed copy the
+/// largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k for k = 5 and 0.64 nu_k for
+/// k = 11 on michael0), and the check ends there. Only a candidate above half of nu_k is searched
+/// again at full accuracy, which gives exactly the eigenpair the full search alone gives.
+void recover_missed_copies(const Sparse& stiffness, const Sparse& unit_mass, const Cholesky& cholesky,
+                           const Shift_invert_operator& op, int k, const Spectrum_options& options, Ritz_pairs& pairs,
+                           Spectrum& spectrum) {
+  Eigen::VectorXd& nu = pairs.nu;
+  Eigen::MatrixXd& g = pairs.g;
+  const Eigen::Index n = op.rows();
+  if (inertia_confirms_found(stiffness, unit_mass, cholesky, nu, k)) return;
+  Spectrum_options screening = options;
+  screening.tolerance = std::max(options.tolerance, 1e-4);
+  for (int round = 0; round < k; ++round) {
+    if (g.cols() + 2 >= n) break;
+    Deflated_operator deflated(op, g);
+    const Eigen::Index dnev = 1;
+    const double coarse =
+        run_lanczos(deflated, dnev, std::min<Eigen::Index>(n - g.cols(), 10), screening, &spectrum.solver_iterations)
+            .eigenvalues()(0);
+    if (!(coarse > 0.5 * nu(k - 1))) break;
+    const Eigen::Index dncv = std::min<Eigen::Index>(n - g.cols(), 20);
+    auto search = run_lanczos(deflated, dnev, dncv, options, &spectrum.solver_iterations);
+    const double candidate = search.eigenvalues()(0);
+    if (!(candidate > nu(k - 1) * (1 + missed_eigenvalue_margin))) break;
+    Eigen::VectorXd vector = search.eigenvectors().col(0);
+    vector -= g * (g.transpose() * vector);
+    vector.normalize();
+    // Insert in descending order of nu.
+    Eigen::Index position = 0;
+    while (position < nu.size() && nu(position) >= candidate) ++position;
+    Eigen::VectorXd nu_new(nu.size() + 1);
+    Eigen::MatrixXd g_new(g.rows(), g.cols() + 1);
+    nu_new << nu.head(position), candidate, nu.tail(nu.size() - position);
+    g_new << g.leftCols(position), vector, g.rightCols(g.cols() - position);
+    nu.swap(nu_new);
+    g.swap(g_new);
+    ++spectrum.recovered_multiplicities;
+  }
+}
+
+/// The k smallest eigenpairs of S f = lambda B f on the unit-area mesh by shift-invert Lanczos.
+Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k, const Spectrum_options& options) {
+  const Eigen::Index n = stiffness.rows();
+  Spectrum spectrum;
+  Sparse shifted = stiffness - unit_area_shift * unit_mass;
+  Cholesky cholesky(shifted);
+  if (cholesky.info() != Eigen::Success)
+    throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
+                       "(the mesh may have badly shaped triangles)");
+  Sparse permuted_mass;
+  permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
+  Shift_invert_operator op(cholesky, permuted_mass);
+
+  // A guard of extra Ritz pairs steadies convergence at the end of the wanted range. A Krylov
+  // space of 3 nev (at least nev + 16) converges in one or two restarts on TOSCA and the
+  // synthetic shapes; 2 nev + 1 needed three to four, at more operator applications in all
+  // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
+  const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
+  const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
+  auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
+  Ritz_pairs pairs{solver.eigenvalues(), solver.eigenvectors()};
+  recover_missed_copies(stiffness, unit_mass, cholesky, op, k, options, pairs, spectrum);
+
+  spectrum.eigenvalues.resize(k);
+  spectrum.eigenfunctions.resize(n, k);
+  for (int i = 0; i < k; ++i) {
+    spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
+    // f^T B f = nu for f = L^-T g; scale to B-orthonormality.
+    spectrum.eigenfunctions.col(i) = op.to_eigenfunction(pairs.g.col(i)) / std::sqrt(pairs.nu(i));
+  }
+  return spectrum;
+}
+
 }  // namespace
 
 Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options) {
@@ -156,78 +243,8 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
         throw Invalid_mesh_error("mesh: non-finite cotangent weight at vertex " + std::to_string(it.row()) +
                                  " (degenerate triangle)");
 
-  Spectrum spectrum;
-  if (n <= dense_solver_size) {
-    spectrum = dense_spectrum(stiffness, unit_mass, k);
-  } else {
-    Sparse shifted = stiffness - unit_area_shift * unit_mass;
-    Cholesky cholesky(shifted);
-    if (cholesky.info() != Eigen::Success)
-      throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
-                         "(the mesh may have badly shaped triangles)");
-    Sparse permuted_mass;
-    permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
-    Shift_invert_operator op(cholesky, permuted_mass);
-
-    // A guard of extra Ritz pairs steadies convergence at the end of the wanted range. A Krylov
-    // space of 3 nev (at least nev + 16) converges in one or two restarts on TOSCA and the
-    // synthetic shapes; 2 nev + 1 needed three to four, at more operator applications in all
-    // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
-    const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
-    const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
-    auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
-    Eigen::VectorXd nu = solver.eigenvalues();  // descending
-    Eigen::MatrixXd g = solver.eigenvectors();
-
-    // Multiplicity check: the largest nu orthogonal to everything found must not beat the
-    // k-th one; otherwise Lanczos missed a copy of a repeated eigenvalue. Add it and look again.
-    // Sylvester's law of inertia answers "was anything missed?" first, for one factorization
-    // instead of a search (measured: michael0, k = 11, the search cost as much as the solve).
-    // When it counts exactly the eigenvalues found, the search could only end at once without
-    // a change, so it is skipped; otherwise (or when the count is not clear-cut) it runs.
-    // The search: a coarse one first (tolerance 1e-4, 10 vectors: half the operator applications):
-    // without a missed copy the largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k
-    // for k = 5 and 0.64 nu_k for k = 11 on michael0), and the check ends there. Only a
-    // candidate above half of nu_k is searched again at full accuracy, which gives exactly the
-    // eigenpair the full search alone gives.
-    const bool search_needed = !inertia_confirms_found(stiffness, unit_mass, cholesky, nu, k);
-    Spectrum_options screening = options;
-    screening.tolerance = std::max(options.tolerance, 1e-4);
-    for (int round = 0; search_needed && round < k; ++round) {
-      if (g.cols() + 2 >= n) break;
-      Deflated_operator deflated(op, g);
-      const Eigen::Index dnev = 1;
-      const double coarse =
-          run_lanczos(deflated, dnev, std::min<Eigen::Index>(n - g.cols(), 10), screening, &spectrum.solver_iterations)
-              .eigenvalues()(0);
-      if (!(coarse > 0.5 * nu(k - 1))) break;
-      const Eigen::Index dncv = std::min<Eigen::Index>(n - g.cols(), 20);
-      auto search = run_lanczos(deflated, dnev, dncv, options, &spectrum.solver_iterations);
-      const double candidate = search.eigenvalues()(0);
-      if (!(candidate > nu(k - 1) * (1 + missed_eigenvalue_margin))) break;
-      Eigen::VectorXd vector = search.eigenvectors().col(0);
-      vector -= g * (g.transpose() * vector);
-      vector.normalize();
-      // Insert in descending order of nu.
-      Eigen::Index position = 0;
-      while (position < nu.size() && nu(position) >= candidate) ++position;
-      Eigen::VectorXd nu_new(nu.size() + 1);
-      Eigen::MatrixXd g_new(g.rows(), g.cols() + 1);
-      nu_new << nu.head(position), candidate, nu.tail(nu.size() - position);
-      g_new << g.leftCols(position), vector, g.rightCols(g.cols() - position);
-      nu.swap(nu_new);
-      g.swap(g_new);
-      ++spectrum.recovered_multiplicities;
-    }
-
-    spectrum.eigenvalues.resize(k);
-    spectrum.eigenfunctions.resize(n, k);
-    for (int i = 0; i < k; ++i) {
-      spectrum.eigenvalues[i] = 1.0 / nu(i) + unit_area_shift;
-      // f^T B f = nu for f = L^-T g; scale to B-orthonormality.
-      spectrum.eigenfunctions.col(i) = op.to_eigenfunction(g.col(i)) / std::sqrt(nu(i));
-    }
-  }
+  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(stiffness, unit_mass, k)
+                                             : sparse_spectrum(stiffness, unit_mass, k, options);
   // Back to the mesh's own scale: lambda / area, f / sqrt(area).
   for (double& lambda : spectrum.eigenvalues) lambda /= area;
   spectrum.eigenfunctions /= std::sqrt(area);
