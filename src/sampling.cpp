@@ -286,30 +286,178 @@ Anchor_points select_anchors(const Triangle_arrays& mesh, const Vertex_links& li
   return anchors;
 }
 
+namespace {
+
+/// The uniform strategy: eSIG surface points are area-uniform samples already, so Q is a seeded
+/// random subset of them.
+Shape_samples uniform_samples(const Esig_graph& graph, std::size_t cap, std::uint64_t seed, Sample_set& set) {
+  const std::size_t n = graph.number_of_nodes();
+  std::vector<node_index> surface;
+  for (node_index v = 0; v < n; ++v)
+    if (graph.vertices[v] == Esig_graph::invalid) surface.push_back(v);
+  if (surface.empty())
+    for (node_index v = 0; v < n; ++v) surface.push_back(v);
+  std::uint64_t state = seed ^ 0x5EEDull;
+  const std::size_t count = std::min(cap, surface.size());
+  for (std::size_t i = 0; i < count; ++i) {  // partial Fisher-Yates, portable across libraries
+    const std::size_t j = i + static_cast<std::size_t>(splitmix64(state) % (surface.size() - i));
+    std::swap(surface[i], surface[j]);
+    set.add(surface[i]);
+  }
+  return set.finish(0, 0);
+}
+
+/// The fps strategy: each next sample the node farthest from the set.
+Shape_samples farthest_point_samples(std::size_t cap, Sample_set& set) {
+  while (set.size() < cap) {
+    const node_index next = farthest_node(set.voronoi());
+    if (!(set.voronoi().distance[next] > 0)) break;
+    set.add(next);
+  }
+  return set.finish(0, 0);
+}
+
+/// §3.3, steps 2-11: the paper's statistically controlled sampling. The Voronoi vertices are
+/// kept incrementally: adding a sample changes the labels of its new cell only, so only those
+/// nodes and their neighbours can change status. Candidates wait in a max-heap by distance to Q,
+/// with stale entries dropped when popped.
+class Statistical_sampling {
+ public:
+  Statistical_sampling(const Triangle_arrays& mesh, const Esig_graph& graph, const Sampling_options& options,
+                       Sample_set& set)
+      : m_graph(graph),
+        m_options(options),
+        m_set(set),
+        m_on_boundary(boundary_nodes(mesh, graph)),
+        m_candidate_histogram(options.histogram_bins),
+        m_neighbour_histogram(options.histogram_bins),
+        m_is_vertex(graph.number_of_nodes(), 0),
+        m_touched(graph.number_of_nodes(), 0),
+        m_tested_in(graph.number_of_nodes(), SIZE_MAX) {
+    for (node_index v = 0; v < graph.number_of_nodes(); ++v) refresh(v);
+  }
+
+  /// Adds samples until the cap, or until no candidate passes the test (steps 10-11).
+  void run(std::size_t cap) {
+    for (std::size_t iteration = 0; m_set.size() < cap; ++iteration) {
+      if (!add_one(iteration)) break;
+      update_after_adding();
+    }
+  }
+
+  /// Candidates that failed the chi^2 test, over the whole run.
+  std::size_t rejected() const { return m_rejected; }
+
+ private:
+  using Entry = std::pair<double, node_index>;
+  static bool farther(const Entry& x, const Entry& y) {
+    return x.first < y.first || (x.first == y.first && x.second > y.second);
+  }
+
+  void push(double distance, node_index v) {
+    m_heap.emplace_back(distance, v);
+    std::push_heap(m_heap.begin(), m_heap.end(), farther);
+  }
+
+  /// Whether v is a Voronoi vertex of Q now (queued as a candidate if so).
+  void refresh(node_index v) {
+    std::uint32_t labels[3];
+    const Geodesic_voronoi& voronoi = m_set.voronoi();
+    const bool vertex = voronoi.distance[v] > 0 &&
+                        labels_around(m_graph, voronoi, v, labels, 3) >= (m_on_boundary[v] ? 2u : 3u);
+    m_is_vertex[v] = vertex;
+    if (vertex) push(voronoi.distance[v], v);
+  }
+
+  /// Steps 5-9 for one candidate q: H(q, Q), the samples whose cells contain q, the largest chi^2
+  /// between their histograms and q's; q joins Q if it exceeds the threshold.
+  bool test(node_index q, std::size_t iteration) {
+    const int bins = m_options.histogram_bins;
+    const Geodesic_voronoi& voronoi = m_set.voronoi();
+    m_tested_in[q] = iteration;
+    m_set.distances_to_samples(q, m_to_samples);
+    geodesic_histogram(m_to_samples.data(), m_to_samples.size(), m_set.g_max(), bins, m_candidate_histogram.data());
+    std::uint32_t cells[64];
+    const std::size_t cell_count = labels_around(m_graph, voronoi, q, cells, 64);
+    double worst = 0;
+    for (std::size_t c = 0; c < cell_count; ++c) {
+      const auto& row = m_set.distances(cells[c]);
+      geodesic_histogram(row.data(), row.size(), m_set.g_max(), bins, m_neighbour_histogram.data());
+      worst = std::max(worst, chi2_distance(m_candidate_histogram.data(), m_neighbour_histogram.data(), bins));
+    }
+    m_tried.emplace_back(voronoi.distance[q], q);
+    if (worst > m_options.chi2_threshold) {
+      m_set.add(q);
+      return true;
+    }
+    ++m_rejected;
+    return false;
+  }
+
+  /// One iteration: candidates in order until one joins Q; false if none does.
+  bool add_one(std::size_t iteration) {
+    const Geodesic_voronoi& voronoi = m_set.voronoi();
+    m_tried.clear();
+    // The farthest node comes first when it is no Voronoi vertex: with few samples, or when
+    // cells meet only in pairs (a limb's cell ringed by the body's), the bisectors have no
+    // vertices and the farthest point lies on a bisector instead (Moenning and Dodgson's
+    // argument assumes generic vertices).
+    const node_index far = farthest_node(voronoi);
+    if (voronoi.distance[far] > 0 && !m_is_vertex[far] && test(far, iteration)) return true;
+    while (!m_heap.empty()) {
+      std::pop_heap(m_heap.begin(), m_heap.end(), farther);
+      const Entry candidate = m_heap.back();
+      m_heap.pop_back();
+      const node_index q = candidate.second;
+      if (!m_is_vertex[q] || candidate.first != voronoi.distance[q]) continue;  // stale
+      if (m_tested_in[q] == iteration) continue;                                 // duplicate entry
+      if (test(q, iteration)) return true;
+    }
+    return false;
+  }
+
+  /// Rejected candidates are tried again against the new Q; nodes near the new cell get a new
+  /// status.
+  void update_after_adding() {
+    const Geodesic_voronoi& voronoi = m_set.voronoi();
+    for (const Entry& e : m_tried)
+      if (voronoi.distance[e.second] > 0) push(voronoi.distance[e.second], e.second);
+    m_to_refresh.clear();
+    auto mark = [&](node_index v) {
+      if (!m_touched[v]) m_touched[v] = 1, m_to_refresh.push_back(v);
+    };
+    for (node_index v : m_set.changed()) {
+      mark(v);
+      for (auto e : boost::make_iterator_range(boost::out_edges(v, m_graph.graph))) mark(boost::target(e, m_graph.graph));
+    }
+    for (node_index v : m_to_refresh) {
+      m_touched[v] = 0;
+      refresh(v);
+    }
+  }
+
+  const Esig_graph& m_graph;
+  const Sampling_options& m_options;
+  Sample_set& m_set;
+  const std::vector<char> m_on_boundary;
+  std::vector<double> m_candidate_histogram, m_neighbour_histogram, m_to_samples;
+  std::vector<char> m_is_vertex, m_touched;
+  std::vector<std::size_t> m_tested_in;
+  std::vector<Entry> m_heap, m_tried;
+  std::vector<node_index> m_to_refresh;
+  std::size_t m_rejected = 0;
+};
+
+}  // namespace
+
 Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph, const Anchor_points& anchors,
                            const Sampling_options& options) {
-  const std::size_t n = graph.number_of_nodes();
-  const std::size_t cap = std::min(options.maximum_number_of_samples, n);
+  const std::size_t cap = std::min(options.maximum_number_of_samples, graph.number_of_nodes());
   if (cap < 1) throw Parameter_error("maximum_number_of_samples must be at least 1");
   if (options.histogram_bins < 1) throw Parameter_error("histogram_bins must be at least 1");
   Sample_set set(graph);
-
-  if (options.sampling_strategy == Sampling_strategy::uniform) {
-    // eSIG surface points are area-uniform samples already: a seeded random subset of them.
-    std::vector<node_index> surface;
-    for (node_index v = 0; v < n; ++v)
-      if (graph.vertices[v] == Esig_graph::invalid) surface.push_back(v);
-    if (surface.empty())
-      for (node_index v = 0; v < n; ++v) surface.push_back(v);
-    std::uint64_t state = options.random_seed ^ 0x5EEDull;
-    const std::size_t count = std::min(cap, surface.size());
-    for (std::size_t i = 0; i < count; ++i) {  // partial Fisher-Yates, portable across libraries
-      const std::size_t j = i + static_cast<std::size_t>(splitmix64(state) % (surface.size() - i));
-      std::swap(surface[i], surface[j]);
-      set.add(surface[i]);
-    }
-    return set.finish(0, 0);
-  }
+  if (options.sampling_strategy == Sampling_strategy::uniform)
+    return uniform_samples(graph, cap, options.random_seed, set);
 
   std::size_t anchor_count = 0;
   if (options.sampling_strategy == Sampling_strategy::ours) {
@@ -318,105 +466,11 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
     anchor_count = set.size();
   }
   if (set.size() == 0) set.add(default_start(graph));
+  if (options.sampling_strategy == Sampling_strategy::fps) return farthest_point_samples(cap, set);
 
-  if (options.sampling_strategy == Sampling_strategy::fps) {
-    while (set.size() < cap) {
-      const node_index next = farthest_node(set.voronoi());
-      if (!(set.voronoi().distance[next] > 0)) break;
-      set.add(next);
-    }
-    return set.finish(0, 0);
-  }
-
-  // §3.3, steps 2-11. The Voronoi vertices are kept incrementally: adding a sample changes the
-  // labels of its new cell only, so only those nodes and their neighbours can change status.
-  // Candidates wait in a max-heap by distance to Q, with stale entries dropped when popped.
-  const int bins = options.histogram_bins;
-  const std::vector<char> on_boundary = boundary_nodes(mesh, graph);
-  std::vector<double> candidate_histogram(bins), neighbour_histogram(bins), to_samples;
-  std::vector<char> is_vertex(n, 0);
-  using Entry = std::pair<double, node_index>;
-  auto farther = [](const Entry& x, const Entry& y) { return x.first < y.first || (x.first == y.first && x.second > y.second); };
-  std::vector<Entry> heap;
-  auto refresh = [&](node_index v) {
-    std::uint32_t labels[3];
-    const Geodesic_voronoi& voronoi = set.voronoi();
-    const bool vertex = voronoi.distance[v] > 0 &&
-                        labels_around(graph, voronoi, v, labels, 3) >= (on_boundary[v] ? 2u : 3u);
-    is_vertex[v] = vertex;
-    if (vertex) {
-      heap.emplace_back(voronoi.distance[v], v);
-      std::push_heap(heap.begin(), heap.end(), farther);
-    }
-  };
-  for (node_index v = 0; v < n; ++v) refresh(v);
-  std::vector<Entry> tried;
-  std::vector<char> touched(n, 0);
-  std::vector<node_index> to_refresh;
-  std::size_t rejected = 0;
-  std::vector<std::size_t> tested_in(n, SIZE_MAX);
-  for (std::size_t iteration = 0; set.size() < cap; ++iteration) {
-    const Geodesic_voronoi& voronoi = set.voronoi();
-    bool accepted = false;
-    tried.clear();
-    // Steps 5-9 for one candidate q: H(q, Q), the samples whose cells contain q, the largest
-    // chi^2 between their histograms and q's; q joins Q if it exceeds the threshold.
-    auto test = [&](node_index q) {
-      tested_in[q] = iteration;
-      set.distances_to_samples(q, to_samples);
-      geodesic_histogram(to_samples.data(), to_samples.size(), set.g_max(), bins, candidate_histogram.data());
-      std::uint32_t cells[64];
-      const std::size_t cell_count = labels_around(graph, voronoi, q, cells, 64);
-      double worst = 0;
-      for (std::size_t c = 0; c < cell_count; ++c) {
-        const auto& row = set.distances(cells[c]);
-        geodesic_histogram(row.data(), row.size(), set.g_max(), bins, neighbour_histogram.data());
-        worst = std::max(worst, chi2_distance(candidate_histogram.data(), neighbour_histogram.data(), bins));
-      }
-      tried.emplace_back(voronoi.distance[q], q);
-      if (worst > options.chi2_threshold) {
-        set.add(q);
-        return true;
-      }
-      ++rejected;
-      return false;
-    };
-    // The farthest node comes first when it is no Voronoi vertex: with few samples, or when
-    // cells meet only in pairs (a limb's cell ringed by the body's), the bisectors have no
-    // vertices and the farthest point lies on a bisector instead (Moenning and Dodgson's
-    // argument assumes generic vertices).
-    const node_index far = farthest_node(voronoi);
-    if (voronoi.distance[far] > 0 && !is_vertex[far]) accepted = test(far);
-    while (!heap.empty() && !accepted) {
-      std::pop_heap(heap.begin(), heap.end(), farther);
-      const Entry candidate = heap.back();
-      heap.pop_back();
-      const node_index q = candidate.second;
-      if (!is_vertex[q] || candidate.first != voronoi.distance[q]) continue;  // stale
-      if (tested_in[q] == iteration) continue;                                 // duplicate entry
-      accepted = test(q);
-    }
-    if (!accepted) break;  // steps 10-11
-    // Rejected candidates are tried again against the new Q; nodes near the new cell get a new status.
-    for (const Entry& e : tried)
-      if (set.voronoi().distance[e.second] > 0) {
-        heap.emplace_back(set.voronoi().distance[e.second], e.second);
-        std::push_heap(heap.begin(), heap.end(), farther);
-      }
-    to_refresh.clear();
-    auto mark = [&](node_index v) {
-      if (!touched[v]) touched[v] = 1, to_refresh.push_back(v);
-    };
-    for (node_index v : set.changed()) {
-      mark(v);
-      for (auto e : boost::make_iterator_range(boost::out_edges(v, graph.graph))) mark(boost::target(e, graph.graph));
-    }
-    for (node_index v : to_refresh) {
-      touched[v] = 0;
-      refresh(v);
-    }
-  }
-  return set.finish(anchor_count, rejected);
+  Statistical_sampling sampling(mesh, graph, options, set);
+  sampling.run(cap);
+  return set.finish(anchor_count, sampling.rejected());
 }
 
 }  // namespace internal
