@@ -206,19 +206,20 @@ struct Surface_sample {
 // nodes around a hole carry the distances of every vertex in it; the thinned set covers the
 // surface about as evenly as a Poisson-disk set. Candidates on the two sides of a thin part
 // (normals more than 90 degrees apart) do not crowd each other, so thin parts keep their share.
-std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh,
-                                           const std::vector<double>& cumulative_area, std::size_t count,
-                                           std::uint64_t seed, int threads) {
-  constexpr std::size_t oversampling = 4;
-  constexpr double beta = 0.65, gamma = 1.5;  // Yuksel's weight limiting; his alpha = 8 is below
-  if (count == 0) return {};
+/// Sample elimination's candidates: `m` uniform random points (faces by area, uniform
+/// barycentric position), with their positions and the normals of their faces.
+struct Surface_candidates {
+  std::vector<Surface_sample> samples;
+  std::vector<Vec3> positions, normals;
+};
+
+Surface_candidates random_surface_points(const internal::Triangle_arrays& mesh,
+                                         const std::vector<double>& cumulative_area, std::size_t m,
+                                         std::uint64_t seed) {
   const std::size_t nf = mesh.number_of_faces();
   const double total_area = cumulative_area.back();
-  const std::size_t m = oversampling * count;
-  if (m >= Esig_graph::invalid) throw Parameter_error("esig_surface_points: too many points");
   std::mt19937_64 rng(seed);
-  std::vector<Surface_sample> candidates(m);
-  std::vector<Vec3> positions(m), normals(m);
+  Surface_candidates c{std::vector<Surface_sample>(m), std::vector<Vec3>(m), std::vector<Vec3>(m)};
   for (std::size_t s = 0; s < m; ++s) {
     const double u = unit_random(rng) * total_area;
     auto f = static_cast<std::uint32_t>(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), u) -
@@ -226,27 +227,31 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
     f = std::min<std::uint32_t>(f, static_cast<std::uint32_t>(nf - 1));
     // sqrt of the first variable undoes the density towards the apex.
     const double r1 = std::sqrt(unit_random(rng)), r2 = unit_random(rng);
-    candidates[s] = {f, {1 - r1, r1 * (1 - r2), r1 * r2}};
+    c.samples[s] = {f, {1 - r1, r1 * (1 - r2), r1 * r2}};
     const auto& t = mesh.triangles[f];
-    const Vec3 &a = mesh.points[t[0]], &b = mesh.points[t[1]], &c = mesh.points[t[2]];
+    const Vec3 &a = mesh.points[t[0]], &b = mesh.points[t[1]], &p = mesh.points[t[2]];
     for (int x = 0; x < 3; ++x)
-      positions[s][x] = candidates[s].barycentric[0] * a[x] + candidates[s].barycentric[1] * b[x] +
-                        candidates[s].barycentric[2] * c[x];
-    normals[s] = face_normal(a, b, c);
+      c.positions[s][x] = c.samples[s].barycentric[0] * a[x] + c.samples[s].barycentric[1] * b[x] +
+                          c.samples[s].barycentric[2] * p[x];
+    c.normals[s] = face_normal(a, b, p);
   }
+  return c;
+}
 
-  Vec3 low = positions[0], high = positions[0];
-  for (const Vec3& p : positions)
+/// For each candidate, its neighbours within `cell` = 2 r_max that face the same way (normals
+/// less than 90 degrees apart) with Yuksel's weight (1 - max(d, r_min) / cell)^8, sorted by
+/// neighbour. The search goes through a uniform grid of that cell size: the candidates sorted by
+/// cell (x, y, z) with z fastest, so that the three cells along z next to a query are one range.
+std::vector<std::vector<std::pair<std::uint32_t, double>>> elimination_neighbours(const Surface_candidates& c,
+                                                                                  double cell, double r_min,
+                                                                                  int threads) {
+  const std::size_t m = c.positions.size();
+  Vec3 low = c.positions[0], high = c.positions[0];
+  for (const Vec3& p : c.positions)
     for (int x = 0; x < 3; ++x) {
       low[x] = std::min(low[x], p[x]);
       high[x] = std::max(high[x], p[x]);
     }
-
-  // Neighbours within 2 r_max through a uniform grid of that cell size: the candidates sorted by
-  // cell (x, y, z) with z fastest, so that the three cells along z next to a query are one range.
-  const double r_max = std::sqrt(total_area / (2 * std::sqrt(3.0) * static_cast<double>(count)));
-  const double r_min = r_max * beta * (1 - std::pow(static_cast<double>(count) / static_cast<double>(m), gamma));
-  const double cell = 2 * r_max;
   std::int64_t dims[3];
   for (int x = 0; x < 3; ++x) dims[x] = static_cast<std::int64_t>((high[x] - low[x]) / cell) + 1;
   auto cell_of = [&](const Vec3& p, int x) {
@@ -255,14 +260,14 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
   auto key_of = [&](std::int64_t cx, std::int64_t cy, std::int64_t cz) { return (cx * dims[1] + cy) * dims[2] + cz; };
   std::vector<std::pair<std::int64_t, std::uint32_t>> grid(m);
   for (std::uint32_t s = 0; s < m; ++s)
-    grid[s] = {key_of(cell_of(positions[s], 0), cell_of(positions[s], 1), cell_of(positions[s], 2)), s};
+    grid[s] = {key_of(cell_of(c.positions[s], 0), cell_of(c.positions[s], 1), cell_of(c.positions[s], 2)), s};
   std::sort(grid.begin(), grid.end());
   std::vector<std::vector<std::pair<std::uint32_t, double>>> near(m);
   parallel_blocks(
       m, threads, [] { return 0; },
       [&](int, std::size_t begin, std::size_t end) {
         for (auto i = static_cast<std::uint32_t>(begin); i < end; ++i) {
-          const Vec3& p = positions[i];
+          const Vec3& p = c.positions[i];
           const std::int64_t cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
           for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x)
             for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y) {
@@ -271,12 +276,12 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
               auto it = std::lower_bound(grid.begin(), grid.end(), std::make_pair(first, std::uint32_t(0)));
               for (; it != grid.end() && it->first <= last; ++it) {
                 const std::uint32_t j = it->second;
-                const Vec3 &ni = normals[i], &nj = normals[j];
+                const Vec3 &ni = c.normals[i], &nj = c.normals[j];
                 if (j == i || ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2] <= 0) continue;
                 // Distances as multiples of cell / 2^24: a rigid motion or a scaling changes them
                 // by a few ulps, which must not reorder the eliminations, so the weights are
                 // computed from the rounded ratio and come out equal to the bit.
-                const double ratio = std::round(distance(p, positions[j]) / cell * 16777216.0) / 16777216.0;
+                const double ratio = std::round(distance(p, c.positions[j]) / cell * 16777216.0) / 16777216.0;
                 if (ratio > 1) continue;
                 const double x_ = 1 - std::max(ratio, r_min / cell), x2 = x_ * x_, x4 = x2 * x2;
                 near[i].emplace_back(j, x4 * x4);
@@ -284,12 +289,19 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
             }
         }
       });
-  // Eliminate the heaviest candidate until `count` remain: a max-heap on the weights, kept as a
-  // min-heap on their negatives (a removal only lowers its neighbours' weights). The weights are
-  // sums in the order of the candidates' generation, recomputed after each change, so that equal
-  // weights (two candidates left with only each other) are equal to the bit and the choice
-  // between them does not depend on the coordinates (rigid motions give the same samples).
   for (auto& list : near) std::sort(list.begin(), list.end());
+  return near;
+}
+
+/// Eliminates the heaviest candidate until `count` remain: a max-heap on the weights, kept as a
+/// min-heap on their negatives (a removal only lowers its neighbours' weights). The weights are
+/// sums in the order of the candidates' generation, recomputed after each change, so that equal
+/// weights (two candidates left with only each other) are equal to the bit and the choice
+/// between them does not depend on the coordinates (rigid motions give the same samples).
+/// Returns, per candidate, whether it was kept.
+std::vector<char> eliminate(const std::vector<std::vector<std::pair<std::uint32_t, double>>>& near,
+                            std::size_t count) {
+  const std::size_t m = near.size();
   std::vector<double> negative_weight(m, 0.0);
   std::vector<std::uint32_t> slot(m, Quad_heap::absent);
   auto weigh = [&](std::uint32_t i) {
@@ -310,6 +322,23 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
       heap.increase(j);
     }
   }
+  std::vector<char> kept(m);
+  for (std::size_t s = 0; s < m; ++s) kept[s] = slot[s] != Quad_heap::popped;
+  return kept;
+}
+
+std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh,
+                                           const std::vector<double>& cumulative_area, std::size_t count,
+                                           std::uint64_t seed, int threads) {
+  constexpr std::size_t oversampling = 4;
+  constexpr double beta = 0.65, gamma = 1.5;  // Yuksel's weight limiting; his alpha = 8 is below
+  if (count == 0) return {};
+  const std::size_t m = oversampling * count;
+  if (m >= Esig_graph::invalid) throw Parameter_error("esig_surface_points: too many points");
+  const Surface_candidates candidates = random_surface_points(mesh, cumulative_area, m, seed);
+  const double r_max = std::sqrt(cumulative_area.back() / (2 * std::sqrt(3.0) * static_cast<double>(count)));
+  const double r_min = r_max * beta * (1 - std::pow(static_cast<double>(count) / static_cast<double>(m), gamma));
+  const std::vector<char> kept = eliminate(elimination_neighbours(candidates, 2 * r_max, r_min, threads), count);
 
   // Numbered by face, then in order of generation: nodes on nearby faces get near indices
   // (meshes list their faces with locality, which keeps the searches in cache), and unlike a
@@ -317,11 +346,11 @@ std::vector<Surface_sample> sample_surface(const internal::Triangle_arrays& mesh
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
   order.reserve(count);
   for (std::uint32_t s = 0; s < m; ++s)
-    if (slot[s] != Quad_heap::popped) order.emplace_back(candidates[s].face, s);
+    if (kept[s]) order.emplace_back(candidates.samples[s].face, s);
   std::sort(order.begin(), order.end());
   std::vector<Surface_sample> samples;
   samples.reserve(count);
-  for (const auto& entry : order) samples.push_back(candidates[entry.second]);
+  for (const auto& entry : order) samples.push_back(candidates.samples[entry.second]);
   return samples;
 }
 
