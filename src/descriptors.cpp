@@ -117,6 +117,42 @@ Sampling_options sampling_options(const Descriptor_parameters& p) {
 
 namespace internal {
 
+namespace {
+
+/// The descriptor from the pipeline's results: the PSSDs and reference distances over the
+/// distances among Q of the kind `distance` chooses (Q was sampled with geodesic distances in
+/// every case, the paper's sampling), the FV and sorted features, the samples and the spectrum's
+/// eigenvalues.
+void assemble_descriptor(const Triangle_arrays& mesh, const Descriptor_parameters& p, const Shape_analysis& a,
+                         Shape_descriptor& descriptor) {
+  Eigen::MatrixXd spectral;
+  const bool spectral_distance = p.distance != Descriptor_distance::geodesic;
+  if (spectral_distance) {
+    spectral = pairwise_distances(
+        internal::spectral_embedding(mesh, a.spectrum, a.graph, a.samples.nodes, spectral_distance_options(p)));
+    if (!(spectral.maxCoeff() > 0))
+      throw Solver_error("mesh: the " + std::string(enumerator_name(p.distance)) +
+                         " distances among the samples are all zero (eigenfunctions constant on the samples)");
+  }
+  const Eigen::MatrixXd& distances = spectral_distance ? spectral : a.samples.distances;
+  const double maximum_distance = spectral_distance ? spectral.maxCoeff() : a.samples.g_max;
+  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, distances, maximum_distance,
+                                                  p.number_of_reference_points, p.histogram_bins);
+  const Eigen::Index r = descriptor.pssd.rows();
+  descriptor.reference_geodesics = distances.topLeftCorner(r, r) / maximum_distance;
+  descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
+  descriptor.sorted_feature = sorted_pssd_feature(descriptor.pssd);
+  for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
+  descriptor.number_of_samples = descriptor.samples.size();
+  descriptor.anchors = a.samples.anchors;
+  descriptor.critical_points = a.anchors.critical_points;
+  descriptor.g_max = a.samples.g_max;
+  descriptor.area = a.spectrum.area;
+  descriptor.eigenvalues = a.spectrum.eigenvalues;
+}
+
+}  // namespace
+
 Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_parameters& p, Shape_analysis* analysis) {
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
@@ -165,32 +201,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   const Clock::time_point t3 = Clock::now();
   a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
   const Clock::time_point t4 = Clock::now();
-
-  // The distances among Q that the PSSDs are made of: Q was sampled with geodesic distances
-  // in every case, the paper's sampling.
-  Eigen::MatrixXd spectral;
-  if (spectral_distance) {
-    spectral = pairwise_distances(
-        internal::spectral_embedding(mesh, a.spectrum, a.graph, a.samples.nodes, spectral_distance_options(p)));
-    if (!(spectral.maxCoeff() > 0))
-      throw Solver_error("mesh: the " + std::string(enumerator_name(p.distance)) +
-                         " distances among the samples are all zero (eigenfunctions constant on the samples)");
-  }
-  const Eigen::MatrixXd& distances = spectral_distance ? spectral : a.samples.distances;
-  const double maximum_distance = spectral_distance ? spectral.maxCoeff() : a.samples.g_max;
-  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, distances, maximum_distance,
-                                                  p.number_of_reference_points, p.histogram_bins);
-  const Eigen::Index r = descriptor.pssd.rows();
-  descriptor.reference_geodesics = distances.topLeftCorner(r, r) / maximum_distance;
-  descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
-  descriptor.sorted_feature = sorted_pssd_feature(descriptor.pssd);
-  for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
-  descriptor.number_of_samples = descriptor.samples.size();
-  descriptor.anchors = a.samples.anchors;
-  descriptor.critical_points = a.anchors.critical_points;
-  descriptor.g_max = a.samples.g_max;
-  descriptor.area = a.spectrum.area;
-  descriptor.eigenvalues = a.spectrum.eigenvalues;
+  assemble_descriptor(mesh, p, a, descriptor);
   const Clock::time_point t5 = Clock::now();
 
   descriptor.timings.critical_points = seconds(t2, t3);
