@@ -206,6 +206,80 @@ int run_describe(int argc, char** argv) {
   return exit_success;
 }
 
+namespace {
+
+/// The mesh with every stage's vertex maps (eigenfunctions 2..k, their critical types, the
+/// Voronoi labels) as binary PLY properties, coloured by `colour`.
+void write_stage_ply(const std::string& out_path, const std::string& source, const Mesh& mesh, int k,
+                     const std::string& colour) {
+  std::vector<Mesh::Property_map<Mesh::Vertex_index, double>> functions;
+  std::vector<Mesh::Property_map<Mesh::Vertex_index, std::int8_t>> types;
+  for (int e = 2; e <= k; ++e) {
+    functions.push_back(mesh.property_map<Mesh::Vertex_index, double>(eigenfunction_map_name(e)).first);
+    types.push_back(mesh.property_map<Mesh::Vertex_index, std::int8_t>(critical_type_map_name(e)).first);
+  }
+  const auto voronoi = mesh.property_map<Mesh::Vertex_index, std::uint32_t>(voronoi_label_map_name()).first;
+  const auto& f2 = functions.front();
+  const auto& type2 = types.front();
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (auto v : mesh.vertices()) lo = std::min(lo, f2[v]), hi = std::max(hi, f2[v]);
+  internal::write_file_atomically(
+      out_path,
+      [&](std::ostream& out) {
+        out << "ply\nformat binary_little_endian 1.0\ncomment isomatch export of " << source
+            << "\nelement vertex " << mesh.number_of_vertices()
+            << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+               "property uchar blue\n";
+        for (int e = 2; e <= k; ++e) out << "property float eigenfunction_" << e << "\n";
+        for (int e = 2; e <= k; ++e) out << "property char critical_type_" << e << "\n";
+        out << "property int voronoi_label\nelement face " << mesh.number_of_faces()
+            << "\nproperty list uchar int vertex_indices\nend_header\n";
+        for (auto v : mesh.vertices()) {
+          const Point_3& point = mesh.point(v);
+          put<float>(out, static_cast<float>(point.x()));
+          put<float>(out, static_cast<float>(point.y()));
+          put<float>(out, static_cast<float>(point.z()));
+          std::array<unsigned char, 3> c;
+          if (colour == "voronoi") c = label_colour(voronoi[v]);
+          else if (colour == "eigenfunction") c = value_colour(f2[v], lo, hi);
+          else c = type2[v] == 1 ? std::array<unsigned char, 3>{40, 80, 255}
+                   : type2[v] == 2 ? std::array<unsigned char, 3>{255, 40, 40}
+                   : type2[v] == 3 ? std::array<unsigned char, 3>{20, 20, 20}
+                                   : std::array<unsigned char, 3>{200, 200, 200};
+          for (unsigned char channel : c) put<unsigned char>(out, channel);
+          for (const auto& f : functions) put<float>(out, static_cast<float>(f[v]));
+          for (const auto& t : types) put<std::int8_t>(out, t[v]);
+          put<std::int32_t>(out, static_cast<std::int32_t>(voronoi[v]));
+        }
+        for (auto f : mesh.faces()) {
+          put<unsigned char>(out, 3);
+          for (auto v : mesh.vertices_around_face(mesh.halfedge(f))) put<std::int32_t>(out, static_cast<std::int32_t>(v));
+        }
+      },
+      true);
+}
+
+/// The samples as an ASCII point cloud: anchors red, the other reference points yellow, the rest
+/// white, with their order and roles as properties.
+void write_samples_ply(const std::string& samples_path, const Shape_descriptor& descriptor) {
+  internal::write_file_atomically(samples_path, [&](std::ostream& out) {
+    out << "ply\nformat ascii 1.0\ncomment isomatch samples in sampling order\nelement vertex "
+        << descriptor.samples.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+           "property uchar blue\nproperty int order\nproperty uchar anchor\nproperty uchar reference\nend_header\n";
+    out << std::setprecision(9);
+    for (std::size_t i = 0; i < descriptor.samples.size(); ++i) {
+      const bool anchor = i < descriptor.anchors, reference = i < descriptor.number_of_references();
+      const auto& s = descriptor.samples[i];
+      out << s[0] << " " << s[1] << " " << s[2] << " "
+          << (anchor ? "255 30 30" : reference ? "255 220 0" : "255 255 255") << " " << i << " " << anchor << " "
+          << reference << "\n";
+    }
+  });
+}
+
+}  // namespace
+
 int run_export(int argc, char** argv) {
   Arguments args(argc, argv, 1, {"all-components", "strict"}, with_descriptor_options({"o", "colour"}));
   args.expect_positional(1, 1, "one mesh file");
@@ -230,72 +304,14 @@ int run_export(int argc, char** argv) {
   const Critical_point_options critical_options = critical_point_options(p);
   for (int e = 2; e <= k; ++e)
     store_critical_types(mesh, classify_critical_points(mesh, eigenfunctions[e - 1], critical_options), e);
-  const auto voronoi = store_voronoi_labels(mesh, analysis.graph, analysis.samples);
-  const auto& f2 = eigenfunctions[1];
-  const auto type2 = mesh.property_map<Mesh::Vertex_index, std::int8_t>(critical_type_map_name(2)).first;
-  double lo = HUGE_VAL, hi = -HUGE_VAL;
-  for (auto v : mesh.vertices()) lo = std::min(lo, f2[v]), hi = std::max(hi, f2[v]);
+  store_voronoi_labels(mesh, analysis.graph, analysis.samples);
+  write_stage_ply(out_path, args.positional()[0], mesh, k, colour);
 
-  internal::write_file_atomically(
-      out_path,
-      [&](std::ostream& out) {
-        out << "ply\nformat binary_little_endian 1.0\ncomment isomatch export of " << args.positional()[0]
-            << "\nelement vertex " << mesh.number_of_vertices()
-            << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-               "property uchar blue\n";
-        for (int e = 2; e <= k; ++e) out << "property float eigenfunction_" << e << "\n";
-        for (int e = 2; e <= k; ++e) out << "property char critical_type_" << e << "\n";
-        out << "property int voronoi_label\nelement face " << mesh.number_of_faces()
-            << "\nproperty list uchar int vertex_indices\nend_header\n";
-        std::vector<Mesh::Property_map<Mesh::Vertex_index, double>> functions;
-        std::vector<Mesh::Property_map<Mesh::Vertex_index, std::int8_t>> types;
-        for (int e = 2; e <= k; ++e) {
-          functions.push_back(mesh.property_map<Mesh::Vertex_index, double>("v:isomatch_eigenfunction_" + std::to_string(e)).first);
-          types.push_back(mesh.property_map<Mesh::Vertex_index, std::int8_t>(critical_type_map_name(e)).first);
-        }
-        for (auto v : mesh.vertices()) {
-          const Point_3& point = mesh.point(v);
-          put<float>(out, static_cast<float>(point.x()));
-          put<float>(out, static_cast<float>(point.y()));
-          put<float>(out, static_cast<float>(point.z()));
-          std::array<unsigned char, 3> c;
-          if (colour == "voronoi") c = label_colour(voronoi[v]);
-          else if (colour == "eigenfunction") c = value_colour(f2[v], lo, hi);
-          else c = type2[v] == 1 ? std::array<unsigned char, 3>{40, 80, 255}
-                   : type2[v] == 2 ? std::array<unsigned char, 3>{255, 40, 40}
-                   : type2[v] == 3 ? std::array<unsigned char, 3>{20, 20, 20}
-                                   : std::array<unsigned char, 3>{200, 200, 200};
-          for (unsigned char channel : c) put<unsigned char>(out, channel);
-          for (const auto& f : functions) put<float>(out, static_cast<float>(f[v]));
-          for (const auto& t : types) put<std::int8_t>(out, t[v]);
-          put<std::int32_t>(out, static_cast<std::int32_t>(voronoi[v]));
-        }
-        for (auto f : mesh.faces()) {
-          put<unsigned char>(out, 3);
-          for (auto v : mesh.vertices_around_face(mesh.halfedge(f))) put<std::int32_t>(out, static_cast<std::int32_t>(v));
-        }
-      },
-      true);
-
-  // The samples as a point cloud: anchors red, the other reference points yellow, the rest white.
   std::string samples_path = out_path;
   if (samples_path.size() > 4 && samples_path.compare(samples_path.size() - 4, 4, ".ply") == 0)
     samples_path.erase(samples_path.size() - 4);
   samples_path += "_samples.ply";
-  internal::write_file_atomically(samples_path, [&](std::ostream& out) {
-    out << "ply\nformat ascii 1.0\ncomment isomatch samples in sampling order\nelement vertex "
-        << descriptor.samples.size()
-        << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-           "property uchar blue\nproperty int order\nproperty uchar anchor\nproperty uchar reference\nend_header\n";
-    out << std::setprecision(9);
-    for (std::size_t i = 0; i < descriptor.samples.size(); ++i) {
-      const bool anchor = i < descriptor.anchors, reference = i < descriptor.number_of_references();
-      const auto& s = descriptor.samples[i];
-      out << s[0] << " " << s[1] << " " << s[2] << " "
-          << (anchor ? "255 30 30" : reference ? "255 220 0" : "255 255 255") << " " << i << " " << anchor << " "
-          << reference << "\n";
-    }
-  });
+  write_samples_ply(samples_path, descriptor);
   std::cout << "wrote " << out_path << " (mesh, colour by " << colour << ") and " << samples_path << " ("
             << descriptor.samples.size() << " samples, " << descriptor.anchors << " anchors)\n";
   return exit_success;
