@@ -241,12 +241,17 @@ struct Method_matrix {
   double match_seconds = 0;
 };
 
-std::vector<Method_matrix> compute_matrices(const Options& options, const std::vector<Shape_features>& f) {
+/// Appends the row `name`: the all-pairs matrix of `delta` and its time per match.
+void add_row(std::vector<Method_matrix>& out, std::size_t n, unsigned jobs, const std::string& name,
+             const Pair_function& delta) {
+  out.push_back({name, all_pairs(n, jobs, name, delta), seconds_per_match(n, delta)});
+}
+
+/// The rows of our methods: the paper's OurBGM and OurFV at r = 20, 50 and all, the sorted and
+/// combined methods, and the same over each spectral distance asked for.
+void our_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out) {
   const std::size_t n = f.size();
-  std::vector<Method_matrix> out;
-  auto add = [&](const std::string& name, const Pair_function& delta) {
-    out.push_back({name, all_pairs(n, options.jobs, name, delta), seconds_per_match(n, delta)});
-  };
+  auto add = [&](const std::string& name, const Pair_function& delta) { add_row(out, n, options.jobs, name, delta); };
   std::vector<Shape_descriptor> descriptors;
   for (const Shape_features& s : f) descriptors.push_back(s.descriptor);
   const std::size_t r = descriptors[0].number_of_references();
@@ -321,6 +326,13 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
                      return dissimilarity(spectral[i], spectral[j], Matching_method::combined);
                    })});
   }
+}
+
+/// The rows of the baselines asked for (Reuter06, RuSa08, Memoli05, Sun09, Aubry11, Osada02,
+/// Hamza03).
+void baseline_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out) {
+  const std::size_t n = f.size();
+  auto add = [&](const std::string& name, const Pair_function& delta) { add_row(out, n, options.jobs, name, delta); };
   if (options.families.count("Reuter06"))
     add("Reuter06", [&](std::size_t i, std::size_t j) { return shape_dna_distance(f[i].shape_dna, f[j].shape_dna); });
   for (const auto& [name, unused] : f[0].histogram_sets)
@@ -346,6 +358,12 @@ std::vector<Method_matrix> compute_matrices(const Options& options, const std::v
       return hamza ? jensen_shannon_divergence(a, b) : shape_distribution_l1(a, b);
     });
   }
+}
+
+std::vector<Method_matrix> compute_matrices(const Options& options, const std::vector<Shape_features>& f) {
+  std::vector<Method_matrix> out;
+  our_rows(options, f, out);
+  baseline_rows(options, f, out);
   return out;
 }
 
@@ -385,6 +403,87 @@ std::size_t check_determinism(const std::vector<Shape>& shapes, unsigned jobs) {
   return differing;
 }
 
+/// Step 1: the features of every shape, in parallel, from the cache when it has them.
+std::vector<Shape_features> compute_features(const Options& options, const std::vector<Shape>& shapes) {
+  const std::size_t n = shapes.size();
+  const std::string cache = !options.cache.empty() ? options.cache
+                            : !options.dataset.empty() && !options.out.empty() ? (fs::path(options.out) / "cache").string()
+                                                                                : "";
+  if (!cache.empty()) fs::create_directories(cache);
+  std::vector<Shape_features> features(n);
+  std::vector<std::string> failures(n);
+  parallel_for(n, options.jobs, "features", [&](std::size_t i) {
+    try {
+      const std::string stem = cache.empty() ? "" : (fs::path(cache) / shapes[i].name).string();
+      features[i] = shape_features(shapes[i].name, shapes[i].path, shapes[i].path.empty() ? &shapes[i].mesh : nullptr,
+                                   options.families, stem);
+    } catch (const std::exception& e) {
+      failures[i] = e.what();
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i)
+    if (!failures[i].empty()) throw Input_error(shapes[i].name + ": " + failures[i]);
+  return features;
+}
+
+/// Step 3: the extraction timings of the meshes extracted in this run, into the report (median
+/// and largest per stage) and as the per-mesh CSV it returns.
+std::string extraction_stages(const std::vector<Shape>& shapes, const std::vector<Shape_features>& features,
+                              Report& report) {
+  std::vector<std::pair<std::string, std::vector<double>>> stages = {
+      {"total (ours, reading included)", {}}, {"spectrum", {}}, {"eSIG", {}}, {"anchors", {}},
+      {"sampling", {}}, {"descriptors", {}}, {"baselines (their spectra and samplings of 1024)", {}}};
+  std::ostringstream per_mesh;
+  per_mesh << "shape,total,spectrum,esig,anchors,sampling,descriptors,baselines\n";
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    const Shape_features& s = features[i];
+    if (s.extraction_seconds <= 0) continue;
+    const Stage_timings& t = s.descriptor.timings;
+    const double values[] = {s.extraction_seconds, t.spectrum, t.esig, t.critical_points, t.sampling, t.descriptors,
+                             s.baseline_seconds};
+    per_mesh << shapes[i].name;
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      stages[k].second.push_back(values[k]);
+      per_mesh << "," << values[k];
+    }
+    per_mesh << "\n";
+    ++report.extracted;
+  }
+  for (const auto& [stage, values] : stages)
+    if (!values.empty()) report.stages.push_back({stage, median(values), *std::max_element(values.begin(), values.end())});
+  return per_mesh.str();
+}
+
+/// Step 4: the tables, curves, matrices and JSON of the run in options.out.
+void write_outputs(const Options& options, const Report& report, const std::string& markdown,
+                   const std::string& per_mesh, const std::vector<Shape>& shapes,
+                   const std::vector<Method_matrix>& matrices) {
+  const fs::path out(options.out);
+  fs::create_directories(out);
+  write_text((out / "tables.md").string(), markdown);
+  write_text((out / "tables.csv").string(), csv_report(report));
+  write_text((out / "extraction_stages.csv").string(), per_mesh);
+  std::vector<std::string> table_rows, curve_rows;
+  for (const Row& row : report.rows) {
+    const bool reduced = row.name == "OurBGM 20" || row.name == "OurBGM 50" || row.name == "OurFV 20" ||
+                         row.name == "OurFV 50";
+    (reduced ? curve_rows : table_rows).push_back(row.name);
+  }
+  write_text((out / "precision_recall_coarse.svg").string(), precision_recall_svg(report, table_rows, true));
+  write_text((out / "precision_recall_fine.svg").string(), precision_recall_svg(report, table_rows, false));
+  if (!curve_rows.empty()) write_text((out / "reference_points.svg").string(), reference_points_svg(report));
+  std::vector<std::string> names;
+  for (const Shape& s : shapes) names.push_back(s.name);
+  for (const Method_matrix& m : matrices) {
+    std::string file = m.name;
+    std::replace(file.begin(), file.end(), ' ', '_');
+    write_dissimilarity_csv((out / ("matrix_" + file + ".csv")).string(), {names, m.matrix});
+  }
+  write_text((out / "results.json").string(), json_report(report));
+  std::cerr << "wrote " << options.out << "/results.json, tables.md, tables.csv, extraction_stages.csv, "
+            << "matrices and plots\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -398,25 +497,7 @@ int main(int argc, char** argv) {
     if (n < 2) throw Input_error("the data set has fewer than 2 shapes");
     if (options.check_determinism) return check_determinism(shapes, options.jobs) == 0 ? 0 : 4;
 
-    // 1. Features of every shape, in parallel, from the cache when it has them.
-    const std::string cache = !options.cache.empty() ? options.cache
-                              : !options.dataset.empty() && !options.out.empty() ? (fs::path(options.out) / "cache").string()
-                                                                                  : "";
-    if (!cache.empty()) fs::create_directories(cache);
-    std::vector<Shape_features> features(n);
-    std::vector<std::string> failures(n);
-    parallel_for(n, options.jobs, "features", [&](std::size_t i) {
-      try {
-        const std::string stem = cache.empty() ? "" : (fs::path(cache) / shapes[i].name).string();
-        features[i] = shape_features(shapes[i].name, shapes[i].path, shapes[i].path.empty() ? &shapes[i].mesh : nullptr,
-                                     options.families, stem);
-      } catch (const std::exception& e) {
-        failures[i] = e.what();
-      }
-    });
-    for (std::size_t i = 0; i < n; ++i)
-      if (!failures[i].empty()) throw Input_error(shapes[i].name + ": " + failures[i]);
-
+    const std::vector<Shape_features> features = compute_features(options, shapes);
     // 2. Dissimilarity matrices, evaluation in both classifications.
     Report report;
     report.dataset = options.dataset.empty() ? "synthetic" : options.dataset;
@@ -425,61 +506,12 @@ int main(int argc, char** argv) {
     const std::vector<Method_matrix> matrices = compute_matrices(options, features);
     for (const Method_matrix& m : matrices)
       report.rows.push_back({m.name, evaluate_retrieval(m.matrix, fine), evaluate_retrieval(m.matrix, coarse), m.match_seconds});
-
-    // 3. Extraction timings of the meshes extracted in this run.
-    std::vector<std::pair<std::string, std::vector<double>>> stages = {
-        {"total (ours, reading included)", {}}, {"spectrum", {}}, {"eSIG", {}}, {"anchors", {}},
-        {"sampling", {}}, {"descriptors", {}}, {"baselines (their spectra and samplings of 1024)", {}}};
-    std::ostringstream per_mesh;
-    per_mesh << "shape,total,spectrum,esig,anchors,sampling,descriptors,baselines\n";
-    for (std::size_t i = 0; i < n; ++i) {
-      const Shape_features& s = features[i];
-      if (s.extraction_seconds <= 0) continue;
-      const Stage_timings& t = s.descriptor.timings;
-      const double values[] = {s.extraction_seconds, t.spectrum, t.esig, t.critical_points, t.sampling, t.descriptors,
-                               s.baseline_seconds};
-      per_mesh << shapes[i].name;
-      for (std::size_t k = 0; k < stages.size(); ++k) {
-        stages[k].second.push_back(values[k]);
-        per_mesh << "," << values[k];
-      }
-      per_mesh << "\n";
-      ++report.extracted;
-    }
-    for (const auto& [stage, values] : stages)
-      if (!values.empty()) report.stages.push_back({stage, median(values), *std::max_element(values.begin(), values.end())});
+    const std::string per_mesh = extraction_stages(shapes, features, report);
     report.total_seconds = seconds_since(start);
 
     const std::string markdown = markdown_report(report);
     std::cout << markdown;
-
-    // 4. Files.
-    if (!options.out.empty()) {
-      const fs::path out(options.out);
-      fs::create_directories(out);
-      write_text((out / "tables.md").string(), markdown);
-      write_text((out / "tables.csv").string(), csv_report(report));
-      write_text((out / "extraction_stages.csv").string(), per_mesh.str());
-      std::vector<std::string> table_rows, curve_rows;
-      for (const Row& row : report.rows) {
-        const bool reduced = row.name == "OurBGM 20" || row.name == "OurBGM 50" || row.name == "OurFV 20" ||
-                             row.name == "OurFV 50";
-        (reduced ? curve_rows : table_rows).push_back(row.name);
-      }
-      write_text((out / "precision_recall_coarse.svg").string(), precision_recall_svg(report, table_rows, true));
-      write_text((out / "precision_recall_fine.svg").string(), precision_recall_svg(report, table_rows, false));
-      if (!curve_rows.empty()) write_text((out / "reference_points.svg").string(), reference_points_svg(report));
-      std::vector<std::string> names;
-      for (const Shape& s : shapes) names.push_back(s.name);
-      for (const Method_matrix& m : matrices) {
-        std::string file = m.name;
-        std::replace(file.begin(), file.end(), ' ', '_');
-        write_dissimilarity_csv((out / ("matrix_" + file + ".csv")).string(), {names, m.matrix});
-      }
-      write_text((out / "results.json").string(), json_report(report));
-      std::cerr << "wrote " << options.out << "/results.json, tables.md, tables.csv, extraction_stages.csv, "
-                << "matrices and plots\n";
-    }
+    if (!options.out.empty()) write_outputs(options, report, markdown, per_mesh, shapes, matrices);
   } catch (const Input_error& e) {
     std::cerr << "isomatch_benchmark: " << e.what() << "\n";
     return 1;

@@ -302,6 +302,110 @@ Peer_times run_peers(const std::string& packed, const Options& options) {
   return times;
 }
 
+/// Part 2: the packed databases of every size, queried from one core; per size the median scan
+/// time per shape and BGM time per pair (for the peers' ratios).
+struct Query_costs {
+  std::map<std::size_t, double> scan_per_shape, bgm_per_pair;
+};
+
+Query_costs timed_queries(const std::vector<Shape_descriptor>& real, const std::set<std::size_t>& sizes,
+                          const Options& options) {
+  const std::vector<std::size_t> queries = query_positions(real.size(), options.queries);
+  std::cout << "\n### two-stage BGM search, K = " << options.candidates << ", one core (" << queries.size()
+            << " real shapes as queries, median per query)\n\n"
+            << "| shapes | file GB | verify s | query s | prefilter s | exact stage s | us per scanned shape | "
+               "us per BGM | RSS GB | file-backed RSS GB | anonymous RSS MB |\n"
+            << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  Query_costs costs;
+  for (std::size_t size : sizes) {
+    write_packed(real, size, options);
+    const Packed_database packed = Packed_database::open(packed_path(options, size));
+    const Clock::time_point verify_start = Clock::now();
+    packed.verify();  // also brings the file into the page cache, as a served database would be
+    const double verify_seconds = seconds_since(verify_start);
+    Search_options search;
+    search.candidates = options.candidates;
+    rank_packed_database(real[queries.front()], packed, Matching_method::bipartite, search);  // warm-up
+    std::vector<double> total, prefilter, exact;
+    for (std::size_t q : queries) {
+      Search_timings timings;
+      const Clock::time_point start = Clock::now();
+      rank_packed_database(real[q], packed, Matching_method::bipartite, search, 1, &timings);
+      total.push_back(seconds_since(start));
+      prefilter.push_back(timings.prefilter);
+      exact.push_back(timings.exact);
+    }
+    const std::size_t ranked = std::min(options.candidates, size);
+    costs.scan_per_shape[size] = median(prefilter) / static_cast<double>(size);
+    costs.bgm_per_pair[size] = median(exact) / static_cast<double>(ranked);
+    std::cout << std::setprecision(3) << "| " << size << " | " << static_cast<double>(packed.mapped_bytes()) / 1e9
+              << " | " << verify_seconds << " | " << median(total) << " | " << median(prefilter) << " | "
+              << median(exact) << " | " << 1e6 * costs.scan_per_shape[size] << " | " << 1e6 * costs.bgm_per_pair[size]
+              << " | " << status_kb("VmRSS") / 1e6 << " | " << status_kb("RssFile") / 1e6 << " | "
+              << status_kb("RssAnon") / 1e3 << " |\n"
+              << std::flush;
+  }
+  std::cout << "peak RSS of the process: " << status_kb("VmHWM") / 1e6
+            << " GB (file-backed pages of the mapped files included; they belong to the page cache)\n";
+  return costs;
+}
+
+/// Part 3: recall@10 of the prefilters against exhaustive BGM on a perturbed database of `size`
+/// shapes, with and without the query's own copies; the library's two-stage search is checked to
+/// keep what the table computes.
+void perturbed_recall(const std::vector<Shape_descriptor>& real, std::size_t size, std::size_t count,
+                      const Options& options) {
+  const Packed_database packed = Packed_database::open(packed_path(options, size));
+  const Fiedler_rows_view rows = packed.fiedler_rows();
+  // Also without the query's own copies (source = the query): its nearest shapes are then
+  // copies of other real shapes, as in part 1, but among `size` shapes.
+  Recall_table table, others;
+  const std::vector<std::size_t> recall_queries = query_positions(real.size(), count);
+  const Clock::time_point start = Clock::now();
+  for (std::size_t q : recall_queries) {
+    Search_options exhaustive;
+    exhaustive.exact = true;
+    const std::vector<Ranked_shape> truth =
+        rank_packed_database(real[q], packed, Matching_method::bipartite, exhaustive, options.ground_truth_jobs);
+    std::vector<double> bgm(size), fv(size), dna(size), combined(size);
+    for (const Ranked_shape& shape : truth) bgm[shape.index] = shape.dissimilarity;
+    fiedler_scan(real[q].fiedler, rows, fv.data());
+    const Eigen::VectorXd query_dna = shape_dna(real[q]);
+    for (std::size_t k = 0; k < size; ++k) {
+      dna[k] = (packed.shape_dna(k) - query_dna).norm();
+      combined[k] = combined_dissimilarity(bgm[k], real[q].number_of_references(), dna[k]);
+    }
+    table.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
+    Search_options search;
+    search.candidates = options.candidates;
+    const std::vector<Ranked_shape> fast = rank_packed_database(real[q], packed, Matching_method::bipartite, search);
+    std::vector<std::size_t> found;
+    for (std::size_t m = 0; m < std::min<std::size_t>(10, fast.size()); ++m) found.push_back(fast[m].index);
+    if (found != two_stage_top(fv, bgm, options.candidates))
+      throw Error("the library's two-stage search and the benchmark's disagree on " + real[q].name);
+    for (std::size_t k = q; k < size; k += real.size())
+      fv[k] = dna[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();
+    others.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
+  }
+  table.print(std::to_string(size) + " perturbed shapes, the real shapes as queries (ground truth: exhaustive BGM, " +
+              std::to_string(options.ground_truth_jobs) + " threads, " + std::to_string(seconds_since(start)) + " s)");
+  others.print(std::to_string(size) + " perturbed shapes without the query's own copies (the same queries)");
+}
+
+/// Part 4: the scan and BGM against scipy's cdist and linear_sum_assignment on the smallest database.
+void print_peers(std::size_t smallest, const Query_costs& costs, const Options& options) {
+  const Peer_times peers = run_peers(packed_path(options, smallest), options);
+  if (!peers.ok) return;
+  const double scan = costs.scan_per_shape.at(smallest), bgm = costs.bgm_per_pair.at(smallest);
+  std::cout << "\n### against the peers (same run)\n\n"
+            << "FV prefilter scan, " << smallest << " shapes: isomatch " << 1e6 * scan
+            << " us per shape, scipy cdist cityblock " << 1e6 * peers.cdist_per_row << " us per row: ratio "
+            << scan / peers.cdist_per_row << "\n"
+            << "BGM, one pair: isomatch " << 1e6 * bgm << " us (exact stage / K), scipy "
+            << "linear_sum_assignment " << 1e6 * peers.linear_sum_assignment << " us on the cost matrix alone: ratio "
+            << bgm / peers.linear_sum_assignment << "\n";
+}
+
 int run(const Options& options) {
   if (!options.check.empty()) {
     const Packed_database packed = Packed_database::open(options.check);
@@ -322,102 +426,12 @@ int run(const Options& options) {
             << options.swaps << ", seed "
             << options.seed << ", K = " << options.candidates << "\n";
 
-  // 1. Recall among the real shapes.
-  real_shape_recall(real, options);
-
-  // 2. Packed databases, timed queries from one core.
+  real_shape_recall(real, options);  // 1. recall among the real shapes
   std::set<std::size_t> sizes(options.sizes.begin(), options.sizes.end());
   for (const auto& entry : options.recall) sizes.insert(entry.first);
-  const std::vector<std::size_t> queries = query_positions(real.size(), options.queries);
-  std::cout << "\n### two-stage BGM search, K = " << options.candidates << ", one core (" << queries.size()
-            << " real shapes as queries, median per query)\n\n"
-            << "| shapes | file GB | verify s | query s | prefilter s | exact stage s | us per scanned shape | "
-               "us per BGM | RSS GB | file-backed RSS GB | anonymous RSS MB |\n"
-            << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::map<std::size_t, double> scan_per_shape, bgm_per_pair;
-  for (std::size_t size : sizes) {
-    write_packed(real, size, options);
-    const Packed_database packed = Packed_database::open(packed_path(options, size));
-    const Clock::time_point verify_start = Clock::now();
-    packed.verify();  // also brings the file into the page cache, as a served database would be
-    const double verify_seconds = seconds_since(verify_start);
-    Search_options search;
-    search.candidates = options.candidates;
-    rank_packed_database(real[queries.front()], packed, Matching_method::bipartite, search);  // warm-up
-    std::vector<double> total, prefilter, exact;
-    for (std::size_t q : queries) {
-      Search_timings timings;
-      const Clock::time_point start = Clock::now();
-      rank_packed_database(real[q], packed, Matching_method::bipartite, search, 1, &timings);
-      total.push_back(seconds_since(start));
-      prefilter.push_back(timings.prefilter);
-      exact.push_back(timings.exact);
-    }
-    const std::size_t ranked = std::min(options.candidates, size);
-    scan_per_shape[size] = median(prefilter) / static_cast<double>(size);
-    bgm_per_pair[size] = median(exact) / static_cast<double>(ranked);
-    std::cout << std::setprecision(3) << "| " << size << " | " << static_cast<double>(packed.mapped_bytes()) / 1e9
-              << " | " << verify_seconds << " | " << median(total) << " | " << median(prefilter) << " | "
-              << median(exact) << " | " << 1e6 * scan_per_shape[size] << " | " << 1e6 * bgm_per_pair[size] << " | "
-              << status_kb("VmRSS") / 1e6 << " | " << status_kb("RssFile") / 1e6 << " | "
-              << status_kb("RssAnon") / 1e3 << " |\n"
-              << std::flush;
-  }
-  std::cout << "peak RSS of the process: " << status_kb("VmHWM") / 1e6
-            << " GB (file-backed pages of the mapped files included; they belong to the page cache)\n";
-
-  // 3. Recall on the perturbed databases.
-  for (const auto& [size, count] : options.recall) {
-    const Packed_database packed = Packed_database::open(packed_path(options, size));
-    const Fiedler_rows_view rows = packed.fiedler_rows();
-    // Also without the query's own copies (source = the query): its nearest shapes are then
-    // copies of other real shapes, as in part 1, but among `size` shapes.
-    Recall_table table, others;
-    const std::vector<std::size_t> recall_queries = query_positions(real.size(), count);
-    const Clock::time_point start = Clock::now();
-    for (std::size_t q : recall_queries) {
-      Search_options exhaustive;
-      exhaustive.exact = true;
-      const std::vector<Ranked_shape> truth =
-          rank_packed_database(real[q], packed, Matching_method::bipartite, exhaustive, options.ground_truth_jobs);
-      std::vector<double> bgm(size), fv(size), dna(size), combined(size);
-      for (const Ranked_shape& shape : truth) bgm[shape.index] = shape.dissimilarity;
-      fiedler_scan(real[q].fiedler, rows, fv.data());
-      const Eigen::VectorXd query_dna = shape_dna(real[q]);
-      for (std::size_t k = 0; k < size; ++k) {
-        dna[k] = (packed.shape_dna(k) - query_dna).norm();
-        combined[k] = combined_dissimilarity(bgm[k], real[q].number_of_references(), dna[k]);
-      }
-      table.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
-      // The library's own two-stage search keeps what this table computes.
-      Search_options search;
-      search.candidates = options.candidates;
-      const std::vector<Ranked_shape> fast = rank_packed_database(real[q], packed, Matching_method::bipartite, search);
-      std::vector<std::size_t> found;
-      for (std::size_t m = 0; m < std::min<std::size_t>(10, fast.size()); ++m) found.push_back(fast[m].index);
-      if (found != two_stage_top(fv, bgm, options.candidates))
-        throw Error("the library's two-stage search and the benchmark's disagree on " + real[q].name);
-      for (std::size_t k = q; k < size; k += real.size())
-        fv[k] = dna[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();
-      others.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
-    }
-    table.print(std::to_string(size) + " perturbed shapes, the real shapes as queries (ground truth: exhaustive BGM, " +
-                std::to_string(options.ground_truth_jobs) + " threads, " + std::to_string(seconds_since(start)) + " s)");
-    others.print(std::to_string(size) + " perturbed shapes without the query's own copies (the same queries)");
-  }
-
-  // 4. Peers, on the smallest database.
-  const std::size_t smallest = *sizes.begin();
-  const Peer_times peers = run_peers(packed_path(options, smallest), options);
-  if (peers.ok) {
-    std::cout << "\n### against the peers (same run)\n\n"
-              << "FV prefilter scan, " << smallest << " shapes: isomatch " << 1e6 * scan_per_shape[smallest]
-              << " us per shape, scipy cdist cityblock " << 1e6 * peers.cdist_per_row << " us per row: ratio "
-              << scan_per_shape[smallest] / peers.cdist_per_row << "\n"
-              << "BGM, one pair: isomatch " << 1e6 * bgm_per_pair[smallest] << " us (exact stage / K), scipy "
-              << "linear_sum_assignment " << 1e6 * peers.linear_sum_assignment << " us on the cost matrix alone: ratio "
-              << bgm_per_pair[smallest] / peers.linear_sum_assignment << "\n";
-  }
+  const Query_costs costs = timed_queries(real, sizes, options);
+  for (const auto& [size, count] : options.recall) perturbed_recall(real, size, count, options);
+  print_peers(*sizes.begin(), costs, options);
   if (!options.keep)
     for (std::size_t size : sizes) fs::remove(packed_path(options, size));
   return 0;

@@ -169,9 +169,39 @@ py::array matrix_array(Eigen::MatrixXd matrix) {
                    m->data(), capsule);
 }
 
-}  // namespace
+/// Database.index(): index_meshes() on the files, one dict per file.
+py::list index_entries(const Descriptor_database& d, const std::vector<py::object>& files, unsigned threads, bool strict) {
+  std::vector<std::string> paths, names;
+  for (const py::object& file : files) {
+    paths.push_back(path_argument(file));
+    names.push_back(mesh_name_from_path(paths.back()));
+  }
+  Index_options options;
+  options.threads = threads;
+  options.strict = strict;
+  std::vector<Indexed_mesh> result;
+  {
+    py::gil_scoped_release release;
+    result = index_meshes(d, paths, names, options);
+  }
+  py::list entries;
+  for (const Indexed_mesh& mesh : result) {
+    py::dict entry;
+    entry["path"] = mesh.path;
+    entry["name"] = mesh.name;
+    entry["outcome"] = mesh.outcome == Indexed_mesh::Outcome::indexed ? "indexed"
+                       : mesh.outcome == Indexed_mesh::Outcome::kept  ? "kept"
+                                                                     : "failed";
+    entry["error"] = mesh.error;
+    entry["repairs"] = mesh.repairs;
+    entry["seconds"] = mesh.seconds;
+    entries.append(entry);
+  }
+  return entries;
+}
 
-void bind_descriptors(py::module_& m) {
+/// Descriptor_parameters' defaults and the Descriptor class.
+void bind_descriptor_class(py::module_& m) {
   m.def("descriptor_parameters", [] { return parameters_dict(Descriptor_parameters()); },
         "The descriptor parameters with their defaults, in the library's order (that of the database\n"
         "manifest's parameters line): the keywords of describe(), Database() and distributed.index().");
@@ -219,6 +249,10 @@ void bind_descriptors(py::module_& m) {
                std::to_string(d.samples.size()) + " samples)";
       });
 
+}
+
+/// describe, load_descriptor, dissimilarity, correspondence, evaluate: the functions on descriptors.
+void bind_descriptor_functions(py::module_& m) {
   m.def("describe", [](const Python_mesh& mesh, const py::kwargs& kwargs) {
         return describe_mesh(mesh, parameters_from_keywords(kwargs, "describe"));
       }, py::arg("mesh"),
@@ -263,87 +297,11 @@ void bind_descriptors(py::module_& m) {
       "pi*, the optimal bipartite matching of the reference points: entry i is the reference point of b\n"
       "matched to reference point i of a (row i of a.pssd), -1 if unmatched.");
 
-  py::class_<Descriptor_database>(m, "Database",
-      ("A folder of .isod descriptors made with one set of parameters (isomatch::Descriptor_database),\n"
-      "the folder `isomatch index` writes.\n\n"
-      "Database(folder) opens the database in folder, or creates it with the default parameters;\n"
-      "Database(folder, **parameters) creates it with these (or opens it if it has them: ParameterError\n"
-      "if it holds descriptors made with others). compact=True: a database of compact .isod files\n"
-      "(`isomatch index --compact`; ParameterError if the folder holds a database of full ones).\n\n" +
-      keywords_doc()).c_str())
-      .def(py::init([](const py::object& folder, bool compact, const py::kwargs& kwargs) {
-             const std::string path = path_argument(folder);
-             const Descriptor_parameters parameters = parameters_from_keywords(kwargs, "Database");
-             const bool defaults = kwargs.empty();
-             const Isod_version layout = compact ? Isod_version::compact : Isod_version::full;
-             py::gil_scoped_release release;
-             if (defaults && std::filesystem::exists(std::filesystem::path(path) / Descriptor_database::manifest_name)) {
-               const Descriptor_database existing = Descriptor_database::open(path);
-               if (!compact) return existing;
-               return Descriptor_database::create(path, existing.parameters(), layout);  // refuses a full one
-             }
-             return Descriptor_database::create(path, parameters, layout);
-           }), py::arg("folder"), py::kw_only(), py::arg("compact") = false)
-      .def_property_readonly("compact", [](const Descriptor_database& d) { return d.isod_version() == Isod_version::compact; },
-           "whether the database's .isod files have the compact layout")
-      .def_property_readonly("folder", &Descriptor_database::folder)
-      .def_property_readonly("parameters", [](const Descriptor_database& d) { return parameters_dict(d.parameters()); })
-      .def_property_readonly("names", &Descriptor_database::names, "the shape names, sorted (the order of distances())")
-      .def("__len__", [](const Descriptor_database& d) { return d.names().size(); })
-      .def("__contains__", &Descriptor_database::contains, py::arg("name"))
-      .def("contains_up_to_date", &Descriptor_database::contains_up_to_date, py::arg("name"), py::arg("mesh_path"),
-           "Whether the descriptor of `name` exists, was written after mesh_path was last modified, and\n"
-           "reads back: what a rerun of an index keeps instead of describing the mesh again.")
-      .def("index", [](const Descriptor_database& d, const std::vector<py::object>& files, unsigned threads, bool strict) {
-        std::vector<std::string> paths, names;
-        for (const py::object& file : files) {
-          paths.push_back(path_argument(file));
-          names.push_back(mesh_name_from_path(paths.back()));
-        }
-        Index_options options;
-        options.threads = threads;
-        options.strict = strict;
-        std::vector<Indexed_mesh> result;
-        {
-          py::gil_scoped_release release;
-          result = index_meshes(d, paths, names, options);
-        }
-        py::list entries;
-        for (const Indexed_mesh& mesh : result) {
-          py::dict entry;
-          entry["path"] = mesh.path;
-          entry["name"] = mesh.name;
-          entry["outcome"] = mesh.outcome == Indexed_mesh::Outcome::indexed ? "indexed"
-                             : mesh.outcome == Indexed_mesh::Outcome::kept  ? "kept"
-                                                                           : "failed";
-          entry["error"] = mesh.error;
-          entry["repairs"] = mesh.repairs;
-          entry["seconds"] = mesh.seconds;
-          entries.append(entry);
-        }
-        return entries;
-      }, py::arg("paths"), py::kw_only(), py::arg("threads") = 0, py::arg("strict") = false,
-      "Describes mesh files into the database as `isomatch index` does (isomatch::index_meshes()):\n"
-      "shapes named by their file stems, up-to-date descriptors kept, `threads` meshes at once (0: all\n"
-      "cores), a file that cannot be read or described reported, not raised. Returns one dict per\n"
-      "path: path, name, outcome ('indexed', 'kept' or 'failed'), error (starting with the path),\n"
-      "repairs (what validation repaired) and seconds.")
-      .def("load", [](const Descriptor_database& d, const std::string& name) {
-        py::gil_scoped_release release;
-        return std::make_shared<Shape_descriptor>(d.load(name));
-      }, py::arg("name"), "The descriptor of `name`.")
-      .def("add", [](const Descriptor_database& d, const py::handle& shape, const py::object& name) {
-        Descriptor_pointer descriptor = descriptor_argument(shape, d.parameters());
-        if (!name.is_none()) {
-          descriptor = std::make_shared<Shape_descriptor>(*descriptor);
-          descriptor->name = name.cast<std::string>();
-        }
-        py::gil_scoped_release release;
-        d.add(*descriptor);
-        return descriptor;
-      }, py::arg("shape"), py::arg("name") = py::none(),
-      "Adds a Descriptor (made with the database's parameters), or a Mesh described with them, under its\n"
-      "name or `name`; writes <folder>/<name>.isod atomically. Returns the descriptor added.")
+}
+
+/// Database.query and Database.distances.
+void add_database_queries(py::class_<Descriptor_database>& database) {
+  database
       .def("query", [](const Descriptor_database& d, const py::handle& shape, std::size_t top, const std::string& method,
                        unsigned threads, bool exact, std::size_t candidates) {
         const Matching_method matching = method_argument(method);
@@ -381,7 +339,68 @@ void bind_descriptors(py::module_& m) {
       "The (n, n) dissimilarity matrix of the database's shapes in the order of .names\n"
       "(isomatch::dissimilarity_matrix; `isomatch distances`).")
       .def("__repr__", [](const Descriptor_database& d) { return "Database('" + d.folder() + "')"; });
+}
 
+/// The Database class: a folder of descriptors, indexed, queried, compared.
+void bind_database(py::module_& m) {
+  auto database = py::class_<Descriptor_database>(m, "Database",
+      ("A folder of .isod descriptors made with one set of parameters (isomatch::Descriptor_database),\n"
+      "the folder `isomatch index` writes.\n\n"
+      "Database(folder) opens the database in folder, or creates it with the default parameters;\n"
+      "Database(folder, **parameters) creates it with these (or opens it if it has them: ParameterError\n"
+      "if it holds descriptors made with others). compact=True: a database of compact .isod files\n"
+      "(`isomatch index --compact`; ParameterError if the folder holds a database of full ones).\n\n" +
+      keywords_doc()).c_str())
+      .def(py::init([](const py::object& folder, bool compact, const py::kwargs& kwargs) {
+             const std::string path = path_argument(folder);
+             const Descriptor_parameters parameters = parameters_from_keywords(kwargs, "Database");
+             const bool defaults = kwargs.empty();
+             const Isod_version layout = compact ? Isod_version::compact : Isod_version::full;
+             py::gil_scoped_release release;
+             if (defaults && std::filesystem::exists(std::filesystem::path(path) / Descriptor_database::manifest_name)) {
+               const Descriptor_database existing = Descriptor_database::open(path);
+               if (!compact) return existing;
+               return Descriptor_database::create(path, existing.parameters(), layout);  // refuses a full one
+             }
+             return Descriptor_database::create(path, parameters, layout);
+           }), py::arg("folder"), py::kw_only(), py::arg("compact") = false)
+      .def_property_readonly("compact", [](const Descriptor_database& d) { return d.isod_version() == Isod_version::compact; },
+           "whether the database's .isod files have the compact layout")
+      .def_property_readonly("folder", &Descriptor_database::folder)
+      .def_property_readonly("parameters", [](const Descriptor_database& d) { return parameters_dict(d.parameters()); })
+      .def_property_readonly("names", &Descriptor_database::names, "the shape names, sorted (the order of distances())")
+      .def("__len__", [](const Descriptor_database& d) { return d.names().size(); })
+      .def("__contains__", &Descriptor_database::contains, py::arg("name"))
+      .def("contains_up_to_date", &Descriptor_database::contains_up_to_date, py::arg("name"), py::arg("mesh_path"),
+           "Whether the descriptor of `name` exists, was written after mesh_path was last modified, and\n"
+           "reads back: what a rerun of an index keeps instead of describing the mesh again.")
+      .def("index", &index_entries, py::arg("paths"), py::kw_only(), py::arg("threads") = 0, py::arg("strict") = false,
+      "Describes mesh files into the database as `isomatch index` does (isomatch::index_meshes()):\n"
+      "shapes named by their file stems, up-to-date descriptors kept, `threads` meshes at once (0: all\n"
+      "cores), a file that cannot be read or described reported, not raised. Returns one dict per\n"
+      "path: path, name, outcome ('indexed', 'kept' or 'failed'), error (starting with the path),\n"
+      "repairs (what validation repaired) and seconds.")
+      .def("load", [](const Descriptor_database& d, const std::string& name) {
+        py::gil_scoped_release release;
+        return std::make_shared<Shape_descriptor>(d.load(name));
+      }, py::arg("name"), "The descriptor of `name`.")
+      .def("add", [](const Descriptor_database& d, const py::handle& shape, const py::object& name) {
+        Descriptor_pointer descriptor = descriptor_argument(shape, d.parameters());
+        if (!name.is_none()) {
+          descriptor = std::make_shared<Shape_descriptor>(*descriptor);
+          descriptor->name = name.cast<std::string>();
+        }
+        py::gil_scoped_release release;
+        d.add(*descriptor);
+        return descriptor;
+      }, py::arg("shape"), py::arg("name") = py::none(),
+      "Adds a Descriptor (made with the database's parameters), or a Mesh described with them, under its\n"
+      "name or `name`; writes <folder>/<name>.isod atomically. Returns the descriptor added.");
+  add_database_queries(database);
+}
+
+/// Retrieval measures of a dissimilarity matrix.
+void bind_evaluation(py::module_& m) {
   m.def("evaluate", [](const py::array& matrix, const py::sequence& labels) {
         if (matrix.ndim() != 2) throw Input_error("evaluate: the dissimilarity matrix must be a 2-d array");
         const auto array = py::array_t<double, py::array::forcecast>::ensure(matrix);
@@ -403,6 +422,15 @@ void bind_descriptors(py::module_& m) {
       "Retrieval measures of an (n, n) dissimilarity matrix (row = query) against n class labels\n"
       "(isomatch::evaluate_retrieval), as `isomatch evaluate --json` gives them: NN, FT, ST, E, DCG, mAP,\n"
       "P50, P100 as fractions, the precision-recall curve, the numbers of queries.");
+}
+
+}  // namespace
+
+void bind_descriptors(py::module_& m) {
+  bind_descriptor_class(m);
+  bind_descriptor_functions(m);
+  bind_database(m);
+  bind_evaluation(m);
 }
 
 }  // namespace python

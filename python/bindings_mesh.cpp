@@ -74,9 +74,8 @@ struct Python_esig {
   Esig_graph graph;
 };
 
-}  // namespace
-
-void bind_mesh(py::module_& m) {
+/// MeshReport and Mesh.
+void bind_mesh_classes(py::module_& m) {
   py::class_<Mesh_report>(m, "MeshReport", "What reading and validating a mesh found and changed (isomatch::Mesh_report).")
       .def_readonly("source", &Mesh_report::source, "file name, or 'Mesh(vertices, faces)'")
       .def_readonly("input_vertices", &Mesh_report::input_vertices)
@@ -139,6 +138,10 @@ void bind_mesh(py::module_& m) {
                std::to_string(m.mesh.number_of_faces()) + " faces)";
       });
 
+}
+
+/// read_mesh, read_point_cloud and spectrum: from files to eigenpairs.
+void bind_reading_and_spectrum(py::module_& m) {
   m.def("read_mesh", [](const py::object& path, bool keep_all_components, bool strict) {
         const std::string file = path_argument(path);
         py::gil_scoped_release release;
@@ -193,6 +196,10 @@ void bind_mesh(py::module_& m) {
       "(--k 11, --lumped). Raises ParameterError for k out of range, SolverError if the iteration does\n"
       "not converge.");
 
+}
+
+/// CriticalPoints and critical_points.
+void bind_critical_points(py::module_& m) {
   py::class_<Critical_points>(m, "CriticalPoints", "The classification of every vertex for one field (isomatch::Critical_points).")
       .def_property_readonly("types", [](const Critical_points& c) {
         py::array_t<std::int8_t> types(static_cast<py::ssize_t>(c.type.size()));
@@ -225,6 +232,10 @@ void bind_mesh(py::module_& m) {
       "variation of f (isomatch::classify_critical_points). Raises InputError if f does not have one\n"
       "finite value per vertex, ParameterError for a negative epsilon_ratio.");
 
+}
+
+/// Esig and build_esig.
+void bind_esig(py::module_& m) {
   py::class_<Python_esig>(m, "Esig",
       "The extended surface intersection graph of a mesh (isomatch::Esig_graph): geodesic distances\n"
       "as shortest paths among points spread on the surface.")
@@ -261,6 +272,15 @@ void bind_mesh(py::module_& m) {
       py::arg("esig_neighbors") = defaults.esig_neighbors, py::arg("random_seed") = defaults.random_seed,
       "The eSIG of a mesh (isomatch::build_esig), by default as the descriptor pipeline builds it.\n"
       "Raises ParameterError for settings out of range.");
+}
+
+}  // namespace
+
+void bind_mesh(py::module_& m) {
+  bind_mesh_classes(m);
+  bind_reading_and_spectrum(m);
+  bind_critical_points(m);
+  bind_esig(m);
 }
 
 }  // namespace python

@@ -200,17 +200,12 @@ std::string percent(double fraction) {
 
 }  // namespace
 
-int run_index(int argc, char** argv) {
-  Arguments args(argc, argv, 1, {"json", "strict", "compact"}, with_descriptor_options({"o", "jobs", "shard"}));
-  if (args.positional().empty()) throw Usage_error("expected mesh files, folders or @lists of meshes");
-  if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
-  const Clock::time_point start = Clock::now();
-  const unsigned jobs = jobs_argument(args);
-  const Shard shard = shard_argument(args);
-  const Descriptor_parameters parameters = descriptor_parameters(args);
-  const std::vector<std::string> all_paths = collect_mesh_paths(args.positional());
-  // Names are checked over the whole list, so that every shard refuses the same inputs.
-  std::vector<std::string> names, paths;
+namespace {
+
+/// The meshes of this shard and their shape names. Names are checked over the whole list, so
+/// that every shard refuses the same inputs.
+void shard_inputs(const std::vector<std::string>& all_paths, const Shard& shard, std::vector<std::string>& paths,
+                  std::vector<std::string>& names) {
   std::map<std::string, std::string> path_of_name;
   for (std::size_t k = 0; k < all_paths.size(); ++k) {
     const std::string& path = all_paths[k];
@@ -228,28 +223,17 @@ int run_index(int argc, char** argv) {
   if (shard.count > 1)
     std::cerr << "shard " << shard.index << "/" << shard.count << ": " << paths.size() << " of " << all_paths.size()
               << " meshes\n";
-  const Descriptor_database database = Descriptor_database::create(
-      args.value("o"), parameters, args.flag("compact") ? Isod_version::compact : Isod_version::full);
+}
 
-  // Resume, one thread per mesh, failures listed (index_meshes()); the progress on stderr.
-  Index_options options;
-  options.threads = jobs;
-  options.strict = args.flag("strict");
-  std::unique_ptr<Progress> progress;
-  options.on_start = [&](std::size_t kept, std::size_t to_describe) {
-    if (kept > 0) std::cerr << "keeping " << kept << " up-to-date descriptor" << (kept > 1 ? "s" : "") << "\n";
-    progress = std::make_unique<Progress>(to_describe);
-  };
-  options.on_done = [&](const Indexed_mesh& mesh) { progress->done(mesh.name, mesh.error, mesh.seconds); };
-  const std::vector<Indexed_mesh> result = index_meshes(database, paths, names, options);
-
+/// What `index` did: failures and repairs on stderr, the summary (or --json) on stdout.
+void print_index_report(const std::vector<Indexed_mesh>& result, const std::string& folder, double seconds,
+                        bool json_output) {
   std::size_t indexed = 0, kept = 0, failed = 0;
   for (const Indexed_mesh& mesh : result) {
     indexed += mesh.outcome == Indexed_mesh::Outcome::indexed;
     kept += mesh.outcome == Indexed_mesh::Outcome::kept;
     failed += mesh.outcome == Indexed_mesh::Outcome::failed;
   }
-  const double seconds = seconds_since(start);
   if (failed > 0) {
     std::cerr << "isomatch index: " << failed << " mesh" << (failed > 1 ? "es" : "") << " failed (not indexed):\n";
     for (const Indexed_mesh& mesh : result)
@@ -258,7 +242,7 @@ int run_index(int argc, char** argv) {
   // Printed after the run rather than as each mesh finishes, so that threads do not interleave them.
   for (const Indexed_mesh& mesh : result)
     for (const auto& change : mesh.repairs) std::cerr << mesh.path << ": validation: " << change << "\n";
-  if (args.flag("json")) {
+  if (json_output) {
     internal::Json_writer json(std::cout);
     json.begin_object()
         .key("indexed").value(std::uint64_t(indexed))
@@ -277,10 +261,41 @@ int run_index(int argc, char** argv) {
     json.end_array().key("seconds").value(seconds).end_object();
     json.finish();
   } else {
-    std::cout << args.value("o") << ": " << indexed << " indexed, " << kept << " kept, " << failed << " failed, "
+    std::cout << folder << ": " << indexed << " indexed, " << kept << " kept, " << failed << " failed, "
               << std::setprecision(3) << seconds << " s\n";
   }
-  return failed > 0 ? exit_input_error : exit_success;
+}
+
+}  // namespace
+
+int run_index(int argc, char** argv) {
+  Arguments args(argc, argv, 1, {"json", "strict", "compact"}, with_descriptor_options({"o", "jobs", "shard"}));
+  if (args.positional().empty()) throw Usage_error("expected mesh files, folders or @lists of meshes");
+  if (!args.has("o")) throw Usage_error("-o DB_DIR is required");
+  const Clock::time_point start = Clock::now();
+  const unsigned jobs = jobs_argument(args);
+  const Shard shard = shard_argument(args);
+  const Descriptor_parameters parameters = descriptor_parameters(args);
+  std::vector<std::string> names, paths;
+  shard_inputs(collect_mesh_paths(args.positional()), shard, paths, names);
+  const Descriptor_database database = Descriptor_database::create(
+      args.value("o"), parameters, args.flag("compact") ? Isod_version::compact : Isod_version::full);
+
+  // Resume, one thread per mesh, failures listed (index_meshes()); the progress on stderr.
+  Index_options options;
+  options.threads = jobs;
+  options.strict = args.flag("strict");
+  std::unique_ptr<Progress> progress;
+  options.on_start = [&](std::size_t kept, std::size_t to_describe) {
+    if (kept > 0) std::cerr << "keeping " << kept << " up-to-date descriptor" << (kept > 1 ? "s" : "") << "\n";
+    progress = std::make_unique<Progress>(to_describe);
+  };
+  options.on_done = [&](const Indexed_mesh& mesh) { progress->done(mesh.name, mesh.error, mesh.seconds); };
+  const std::vector<Indexed_mesh> result = index_meshes(database, paths, names, options);
+  print_index_report(result, args.value("o"), seconds_since(start), args.flag("json"));
+  for (const Indexed_mesh& mesh : result)
+    if (mesh.outcome == Indexed_mesh::Outcome::failed) return exit_input_error;
+  return exit_success;
 }
 
 int run_merge(int argc, char** argv) {
