@@ -247,6 +247,8 @@ void add_row(std::vector<Method_matrix>& out, std::size_t n, unsigned jobs, cons
   out.push_back({name, all_pairs(n, jobs, name, delta), seconds_per_match(n, delta)});
 }
 
+void spectral_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out);
+
 /// The rows of our methods: the paper's OurBGM and OurFV at r = 20, 50 and all, the sorted and
 /// combined methods, and the same over each spectral distance asked for.
 void our_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out) {
@@ -303,7 +305,13 @@ void our_rows(const Options& options, const std::vector<Shape_features>& f, std:
                      return dissimilarity(descriptors[i], descriptors[j], Matching_method::combined);
                    })});
   }
-  // Ours over a spectral distance: the same three methods on those descriptors.
+  spectral_rows(options, f, out);
+}
+
+/// Ours over each spectral distance asked for: the same methods on those descriptors.
+void spectral_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out) {
+  const std::size_t n = f.size();
+  auto add = [&](const std::string& name, const Pair_function& delta) { add_row(out, n, options.jobs, name, delta); };
   for (const auto& [family, distance] : spectral_families()) {
     if (!options.families.count(family)) continue;
     std::vector<Shape_descriptor> spectral;
