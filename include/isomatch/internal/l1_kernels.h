@@ -12,6 +12,9 @@
 namespace isomatch {
 namespace internal {
 
+/// n rounded up to a multiple of `multiple` (the kernels' padded strides).
+inline std::size_t round_up(std::size_t n, std::size_t multiple) { return (n + multiple - 1) / multiple * multiple; }
+
 /// out[i * out_stride + j] = sum_k |a[i * d + k] - b[j * d + k]| for j < rows_b (the entries of
 /// a row beyond rows_b are left as they are), computed as
 /// max(0, (|a_i|_s + |b_j|_s) - 2 sum_k min(a_ik, b_jk)) with |x|_s the plain sum of a row, all
