@@ -123,6 +123,39 @@ void svg_frame(std::ostringstream& s, const std::string& title, const std::strin
   s << "\n<text x='" << left + size / 2 - 20 << "' y='" << top + size + 34 << "'>" << x_label << "</text>\n";
 }
 
+/// A table of the paper's five measures in both classifications for `rows` (none if empty).
+void five_measure_table(std::ostringstream& md, const std::string& title, const std::vector<const Row*>& rows) {
+  if (rows.empty()) return;
+  md << "### " << title << "\n\n"
+     << "| Matching method | standard P50 | P100 | BEP | RP | NN | finest P50 | P100 | BEP | RP | NN |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row* row : rows) {
+    md << "| " << row->name;
+    five_measures(md, row->coarse);
+    five_measures(md, row->fine);
+    md << " |\n";
+  }
+  md << "\n";
+}
+
+/// Extraction per stage, time per match and the run's total.
+void timings_section(std::ostringstream& md, const Report& report) {
+  md << "\n## Timings\n\n";
+  if (report.extracted > 0) {
+    md << "Extraction per mesh, one core per mesh, " << report.extracted << " of " << report.shapes
+       << " meshes extracted in this run (the others came from the cache):\n\n| stage | median s | max s |\n|---|---|---|\n";
+    for (const Stage_summary& s : report.stages)
+      md << "| " << s.stage << " | " << std::setprecision(3) << std::defaultfloat << s.median << " | " << s.max << " |\n";
+  } else {
+    md << "All descriptors came from the cache (no extraction timings in this run).\n";
+  }
+  md << "\n| Matching method | µs per match (median, one core) |\n|---|---|\n";
+  for (const Row& row : report.rows)
+    md << "| " << row.name << " | " << std::setprecision(3) << std::defaultfloat << row.match_seconds * 1e6 << " |\n";
+  md << "\nTotal benchmark time " << std::setprecision(4) << report.total_seconds << " s with " << report.jobs
+     << " jobs.\n";
+}
+
 }  // namespace
 
 std::string markdown_report(const Report& report) {
@@ -139,18 +172,7 @@ std::string markdown_report(const Report& report) {
   for (const char* family : {"OurBGM", "OurFV"})
     for (const char* r : {"20", "50", "100"})
       if (const Row* row = find_row(report, std::string(family) + " " + r)) curve.push_back(row);
-  if (!curve.empty()) {
-    md << "### Fig. 12: effectiveness against the number of reference points r\n\n"
-       << "| Matching method | standard P50 | P100 | BEP | RP | NN | finest P50 | P100 | BEP | RP | NN |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const Row* row : curve) {
-      md << "| " << row->name;
-      five_measures(md, row->coarse);
-      five_measures(md, row->fine);
-      md << " |\n";
-    }
-    md << "\n";
-  }
+  five_measure_table(md, "Fig. 12: effectiveness against the number of reference points r", curve);
 
   // Rows of methods beyond the paper (in none of its tables), same columns.
   std::vector<const Row*> beyond;
@@ -160,18 +182,7 @@ std::string markdown_report(const Report& report) {
     for (const Paper_row& p : table_2) in_paper = in_paper || row.name == p.name;
     if (!in_paper) beyond.push_back(&row);
   }
-  if (!beyond.empty()) {
-    md << "### Beyond the paper\n\n"
-       << "| Matching method | standard P50 | P100 | BEP | RP | NN | finest P50 | P100 | BEP | RP | NN |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const Row* row : beyond) {
-      md << "| " << row->name;
-      five_measures(md, row->coarse);
-      five_measures(md, row->fine);
-      md << " |\n";
-    }
-    md << "\n";
-  }
+  five_measure_table(md, "Beyond the paper", beyond);
 
   md << "### Other measures\n\n| Matching method | classification | NN | FT | ST | E | DCG | mAP |\n"
      << "|---|---|---|---|---|---|---|---|\n";
@@ -183,20 +194,7 @@ std::string markdown_report(const Report& report) {
          << percent(m.mean_average_precision) << " |\n";
     }
 
-  md << "\n## Timings\n\n";
-  if (report.extracted > 0) {
-    md << "Extraction per mesh, one core per mesh, " << report.extracted << " of " << report.shapes
-       << " meshes extracted in this run (the others came from the cache):\n\n| stage | median s | max s |\n|---|---|---|\n";
-    for (const Stage_summary& s : report.stages)
-      md << "| " << s.stage << " | " << std::setprecision(3) << std::defaultfloat << s.median << " | " << s.max << " |\n";
-  } else {
-    md << "All descriptors came from the cache (no extraction timings in this run).\n";
-  }
-  md << "\n| Matching method | µs per match (median, one core) |\n|---|---|\n";
-  for (const Row& row : report.rows)
-    md << "| " << row.name << " | " << std::setprecision(3) << std::defaultfloat << row.match_seconds * 1e6 << " |\n";
-  md << "\nTotal benchmark time " << std::setprecision(4) << report.total_seconds << " s with " << report.jobs
-     << " jobs.\n";
+  timings_section(md, report);
   return md.str();
 }
 

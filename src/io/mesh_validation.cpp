@@ -456,6 +456,8 @@ void remove_unreferenced_points(Polygon_soup& soup, std::vector<Triangle>& trian
     for (auto& v : t) v = new_index[v];
 }
 
+void link_border_and_check_fans(const internal::Triangle_arrays& arrays, const std::string& source, Mesh& mesh);
+
 /// Builds the halfedge structure of an oriented manifold triangle mesh directly: several times
 /// faster than the general polygon-soup converter, which matters on TOSCA-size meshes.
 /// A vertex whose faces form several fans is non-manifold: the halfedge structure cannot hold it,
@@ -500,8 +502,16 @@ Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::stri
     }
     mesh.set_halfedge(face, h[0]);
   }
-  // Border halfedges (no face): link each to the border halfedge leaving its target, and make it
-  // its target's halfedge, as Surface_mesh expects for boundary vertices.
+  link_border_and_check_fans(arrays, source, mesh);
+  return mesh;
+}
+
+/// Border halfedges (no face): each is linked to the border halfedge leaving its target and
+/// made its target's halfedge, as Surface_mesh expects for boundary vertices; then every vertex's
+/// rotation must meet all its faces (one fan).
+void link_border_and_check_fans(const internal::Triangle_arrays& arrays, const std::string& source, Mesh& mesh) {
+  using Halfedge = Mesh::Halfedge_index;
+  const std::size_t n = arrays.points.size();
   auto non_manifold = [&](std::size_t v) {
     const auto& p = arrays.points[v];
     return Invalid_mesh_error(source + ": non-manifold vertex " + std::to_string(v) + " (" + std::to_string(p[0]) +
@@ -533,7 +543,6 @@ Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::stri
     } while (h != start && around <= faces_at[static_cast<std::size_t>(v)]);
     if (around != faces_at[static_cast<std::size_t>(v)]) throw non_manifold(static_cast<std::size_t>(v));
   }
-  return mesh;
 }
 
 }  // namespace
