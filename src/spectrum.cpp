@@ -207,8 +207,11 @@ Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k
   // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
   const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
   const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
-  auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
-  Ritz_pairs pairs{solver.eigenvalues(), solver.eigenvectors()};
+  Ritz_pairs pairs;
+  {  // the Krylov basis is freed before the check's factorization: a lower peak of memory
+    auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
+    pairs = {solver.eigenvalues(), solver.eigenvectors()};
+  }
   recover_missed_copies(stiffness, unit_mass, cholesky, op, k, options, pairs, spectrum);
 
   spectrum.eigenvalues.resize(k);
