@@ -12,6 +12,8 @@ first row as the query:
 Seconds per database row, medians of 5 runs; also the index's memory per row. Run it on a file
 that isomatch_scale_benchmark --keep left, next to the scan time that run printed.
 
+Needs Debian's python3-faiss (not among the packages of the build and tests).
+
 Usage: faiss_prefilter_peer.py FILE.isop
 """
 import statistics
