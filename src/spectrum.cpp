@@ -1,6 +1,7 @@
 #include <isomatch/spectrum.h>
 
 #include <isomatch/exceptions.h>
+#include <isomatch/internal/block_lanczos.h>
 #include <isomatch/internal/fem_matrices.h>
 
 #include <Eigen/Dense>
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <string>
 
@@ -50,13 +52,6 @@ class Shift_invert_operator {
     m_cholesky.matrixL().solveInPlace(y);
   }
 
-  /// g -> f: undo the change of variables, f = P^T L^-T g.
-  Eigen::VectorXd to_eigenfunction(const Eigen::VectorXd& g) const {
-    Eigen::VectorXd w = g;
-    m_cholesky.matrixU().solveInPlace(w);
-    return m_cholesky.permutationPinv() * w;
-  }
-
  private:
   const Cholesky& m_cholesky;
   const Sparse& m_mass;
@@ -84,6 +79,13 @@ class Deflated_operator {
   mutable Eigen::VectorXd m_in, m_out;
 };
 
+Solver_error non_convergence(const Spectrum_options& options) {
+  return Solver_error("mesh: the Laplace-Beltrami eigensolver did not converge in " +
+                      std::to_string(options.max_iterations) + " restarts (tolerance " +
+                      std::to_string(options.tolerance) +
+                      "); the mesh may have needle or nearly degenerate triangles");
+}
+
 template <typename Operator>
 Spectra::SymEigsSolver<Operator> run_lanczos(Operator& op, Eigen::Index nev, Eigen::Index ncv,
                                              const Spectrum_options& options, int* iterations) {
@@ -91,11 +93,7 @@ Spectra::SymEigsSolver<Operator> run_lanczos(Operator& op, Eigen::Index nev, Eig
   solver.init();
   solver.compute(Spectra::SortRule::LargestAlge, options.max_iterations, options.tolerance);
   *iterations += static_cast<int>(solver.num_iterations());
-  if (solver.info() != Spectra::CompInfo::Successful)
-    throw Solver_error("mesh: the Laplace-Beltrami eigensolver did not converge in " +
-                       std::to_string(options.max_iterations) + " restarts (tolerance " +
-                       std::to_string(options.tolerance) +
-                       "); the mesh may have needle or nearly degenerate triangles");
+  if (solver.info() != Spectra::CompInfo::Successful) throw non_convergence(options);
   return solver;
 }
 
@@ -188,6 +186,79 @@ void recover_missed_copies(const Sparse& stiffness, const Sparse& unit_mass, con
   }
 }
 
+/// Basis columns of the block solver for k wanted eigenpairs: Spectra's rule below (3 (k + 2),
+/// at least k + 18) rounded up to whole blocks. Measured on michael0 (k = 11 and 21): a basis
+/// of 2 (k + 2) needs 6-24% more operator applications; keeping half the basis at a restart
+/// against only k + 2 + one block is within 6%.
+Eigen::Index block_basis(int k) {
+  const Eigen::Index spectra_rule = std::max<Eigen::Index>(3 * (k + 2), k + 2 + 16);
+  return (spectra_rule + lanczos_block_size - 1) / lanczos_block_size * lanczos_block_size;
+}
+
+/// Seed of the block solver's random start: fixed, so that a spectrum is the same bits every run.
+constexpr std::uint64_t block_start_seed = 20091;
+
+/// The k largest nu by block Lanczos on A = L^-1 P B P^T L^-T, applied to four vectors at once.
+Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mass, int k,
+                            const Spectrum_options& options, Spectrum& spectrum) {
+  const Sparse& lower = cholesky.matrixL().nestedExpression();
+  require_diagonal_first(lower);
+  Vector_block massed(permuted_mass.rows(), lanczos_block_size);
+  const auto apply = [&](Vector_block& x) {
+    solve_lower_transposed_block(lower, x);
+    massed.noalias() = permuted_mass * x;
+    solve_lower_block(lower, massed);
+    x.swap(massed);
+  };
+  Block_lanczos_options block;
+  block.wanted = k;
+  block.max_basis = block_basis(k);
+  block.tolerance = options.tolerance;
+  block.max_restarts = options.max_iterations;
+  block.seed = block_start_seed;
+  Block_lanczos_result result;
+  try {
+    result = block_lanczos(permuted_mass.rows(), apply, block);
+  } catch (const std::runtime_error&) {
+    throw non_convergence(options);
+  }
+  spectrum.solver_iterations += result.basis_fills;
+  return {result.values, result.vectors};
+}
+
+/// The k largest nu by Spectra's implicitly restarted Lanczos, one vector at a time (the
+/// solver before the block one, kept as its cross-check and for small meshes).
+Ritz_pairs spectra_ritz_pairs(Shift_invert_operator& op, int k, const Spectrum_options& options,
+                              Spectrum& spectrum) {
+  const Eigen::Index n = op.rows();
+  // A guard of extra Ritz pairs steadies convergence at the end of the wanted range. A Krylov
+  // space of 3 nev (at least nev + 16) converges in one or two restarts on TOSCA and the
+  // synthetic shapes; 2 nev + 1 needed three to four, at more operator applications in all
+  // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
+  const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
+  const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
+  auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
+  return {solver.eigenvalues(), solver.eigenvectors()};
+}
+
+/// The first k eigenfunctions f = P^T L^-T g / sqrt(nu) (f^T B f = nu for f = L^-T g, so the
+/// scaling makes them B-orthonormal), four at a time through the block solve.
+Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pairs, int k) {
+  const Sparse& lower = cholesky.matrixL().nestedExpression();
+  require_diagonal_first(lower);
+  const Eigen::Index n = lower.rows();
+  Eigen::MatrixXd permuted(n, k);
+  Vector_block block(n, lanczos_block_size);
+  for (int first = 0; first < k; first += lanczos_block_size) {
+    const int count = std::min(lanczos_block_size, k - first);
+    block.setZero();
+    block.leftCols(count) = pairs.g.middleCols(first, count);
+    solve_lower_transposed_block(lower, block);
+    for (int c = 0; c < count; ++c) permuted.col(first + c) = block.col(c) / std::sqrt(pairs.nu(first + c));
+  }
+  return cholesky.permutationPinv() * permuted;
+}
+
 /// The k smallest eigenpairs of S f = lambda B f on the unit-area mesh by shift-invert Lanczos.
 Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k, const Spectrum_options& options) {
   const Eigen::Index n = stiffness.rows();
@@ -201,26 +272,14 @@ Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k
   permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
   Shift_invert_operator op(cholesky, permuted_mass);
 
-  // A guard of extra Ritz pairs steadies convergence at the end of the wanted range. A Krylov
-  // space of 3 nev (at least nev + 16) converges in one or two restarts on TOSCA and the
-  // synthetic shapes; 2 nev + 1 needed three to four, at more operator applications in all
-  // (measured: michael0, k = 11, 46 applications with 29 vectors, 40 with 39).
-  const Eigen::Index nev = std::min<Eigen::Index>(k + 2, n - 1);
-  const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(3 * nev, nev + 16));
-  Ritz_pairs pairs;
-  {  // the Krylov basis is freed before the check's factorization: a lower peak of memory
-    auto solver = run_lanczos(op, nev, ncv, options, &spectrum.solver_iterations);
-    pairs = {solver.eigenvalues(), solver.eigenvectors()};
-  }
+  Ritz_pairs pairs = options.eigensolver == Eigensolver::block_lanczos && block_basis(k) + lanczos_block_size <= n
+                         ? block_ritz_pairs(cholesky, permuted_mass, k, options, spectrum)
+                         : spectra_ritz_pairs(op, k, options, spectrum);
   recover_missed_copies(stiffness, unit_mass, cholesky, op, k, options, pairs, spectrum);
 
   spectrum.eigenvalues.resize(k);
-  spectrum.eigenfunctions.resize(n, k);
-  for (int i = 0; i < k; ++i) {
-    spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
-    // f^T B f = nu for f = L^-T g; scale to B-orthonormality.
-    spectrum.eigenfunctions.col(i) = op.to_eigenfunction(pairs.g.col(i)) / std::sqrt(pairs.nu(i));
-  }
+  for (int i = 0; i < k; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
+  spectrum.eigenfunctions = eigenfunctions_of(cholesky, pairs, k);
   return spectrum;
 }
 

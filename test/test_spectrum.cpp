@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 using namespace isomatch;
 
@@ -254,5 +255,34 @@ BOOST_AUTO_TEST_CASE(ill_conditioned_mesh_converges_or_fails_with_a_message_neve
     BOOST_FAIL("one Lanczos restart at tolerance 1e-15 cannot converge on this mesh");
   } catch (const Solver_error& e) {
     BOOST_TEST(std::string(e.what()).find("did not converge in 1 restarts") != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(block_lanczos_equals_spectra_lanczos) {
+  // The block solver against the single-vector one it replaced (Spectra's), on a rectangle
+  // with seeded bumps (2,501 vertices, no symmetry: simple eigenvalues, eigenfunctions unique up
+  // to the fixed sign) and the sphere (multiplets of 3, 5 and 7: the block finds up to four
+  // copies, the multiplicity check the rest).
+  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> bump(-0.02, 0.02);
+  for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
+  const Mesh sphere = make_icosphere(5);
+  for (const Mesh* mesh : {static_cast<const Mesh*>(&rectangle), &sphere}) {
+    const auto arrays = internal::to_triangle_arrays(*mesh, parameters::default_values());
+    Spectrum_options options;
+    options.number_of_eigenfunctions = 16;
+    const Spectrum block = internal::laplace_beltrami_spectrum(arrays, options);
+    options.eigensolver = Eigensolver::spectra_lanczos;
+    const Spectrum spectra = internal::laplace_beltrami_spectrum(arrays, options);
+    for (int i = 1; i < 16; ++i)
+      BOOST_TEST(std::abs(block.eigenvalues[i] - spectra.eigenvalues[i]) < 1e-10 * spectra.eigenvalues[i]);
+    if (mesh == &rectangle) {
+      const Eigen::SparseMatrix<double> mass = internal::mass_matrix(arrays, false);
+      for (int i = 1; i < 16; ++i) {
+        const Eigen::VectorXd difference = block.eigenfunctions.col(i) - spectra.eigenfunctions.col(i);
+        BOOST_TEST(std::sqrt(difference.dot(mass * difference)) < 1e-6);
+      }
+    }
   }
 }

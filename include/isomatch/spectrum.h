@@ -27,8 +27,14 @@ struct Spectrum {
   /// largest magnitude is positive (the solver's sign is arbitrary).
   Eigen::MatrixXd eigenfunctions;
   double area = 0;                  ///< surface area of the mesh
-  int solver_iterations = 0;        ///< Lanczos restarts, including the multiplicity check
+  int solver_iterations = 0;        ///< Lanczos basis fills (restarts + 1), including the multiplicity check
   int recovered_multiplicities = 0; ///< eigenpairs the multiplicity check added
+};
+
+/// The sparse eigensolver of laplace_beltrami_spectrum() (meshes above 600 vertices).
+enum class Eigensolver {
+  block_lanczos,   ///< block Lanczos, four vectors per operator application (the default; faster)
+  spectra_lanczos  ///< Spectra's Lanczos, one vector at a time (the cross-check of the tests)
 };
 
 /// Settings of laplace_beltrami_spectrum()'s compiled core; the named parameters map onto them.
@@ -37,6 +43,8 @@ struct Spectrum_options {
   bool lumped_mass = descriptor_defaults::lumped_mass;  ///< diagonal (lumped) mass matrix instead of the consistent one
   double tolerance = 1e-10;          ///< relative residual tolerance of the Lanczos iteration
   int max_iterations = 1000;         ///< restart cap; Solver_error beyond it
+  /// Block Lanczos where its basis fits (n at least 3 (k + 2) + 4 or so); Spectra's otherwise.
+  Eigensolver eigensolver = Eigensolver::block_lanczos;
 };
 
 namespace internal {
@@ -49,11 +57,12 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
  *
  * The solver factors S - sigma B once (sparse Cholesky, AMD ordering) with a small negative
  * shift sigma chosen on the mesh scaled to unit area, so that its behaviour does not depend on the
- * mesh's units, and runs Lanczos on the equivalent standard symmetric problem. When Sylvester's
- * law of inertia (an LDL^T factorization of S - tau B) counts more eigenvalues below the k-th than
- * were found, a second, deflated Lanczos search orthogonal to the eigenvectors found recovers the
- * copy of a repeated eigenvalue that the first Krylov subspace missed (Lanczos finds a single copy
- * of an exactly repeated eigenvalue per start vector direction). Every connected component contributes one zero
+ * mesh's units, and runs block Lanczos (four vectors at a time, which the triangular solves
+ * stream at a quarter of the cost per vector) on the equivalent standard symmetric problem. When
+ * Sylvester's law of inertia (an LDL^T factorization of S - tau B) counts more eigenvalues below
+ * the k-th than were found, a second, deflated Lanczos search orthogonal to the eigenvectors found
+ * recovers the copy of a repeated eigenvalue that the first Krylov subspace missed (a block of four
+ * start vectors finds at most four copies of an exactly repeated eigenvalue). Every connected component contributes one zero
  * eigenvalue; a boundary gets natural (Neumann) conditions. Meshes with at most 600 vertices
  * are solved densely.
  *

@@ -1,0 +1,259 @@
+#include <isomatch/internal/block_lanczos.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace isomatch {
+namespace internal {
+namespace {
+constexpr int b = lanczos_block_size;
+}  // namespace
+
+void require_diagonal_first(const Eigen::SparseMatrix<double>& lower) {
+  if (!lower.isCompressed() || lower.rows() != lower.cols())
+    throw std::invalid_argument("block triangular solve: the factor must be square and compressed");
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  for (Eigen::Index j = 0; j < lower.cols(); ++j)
+    if (outer[j] == outer[j + 1] || inner[outer[j]] != j)
+      throw std::invalid_argument("block triangular solve: column " + std::to_string(j) +
+                                  " of the factor does not start with its diagonal");
+}
+
+namespace {
+
+/// Uniform in [-0.5, 0.5) from the top 53 bits, the same on every standard library
+/// (std::uniform_real_distribution is not specified bit for bit).
+double centred_uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1p-53 - 0.5; }
+
+using Basis = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Coefficients = Eigen::Matrix<double, Eigen::Dynamic, b, Eigen::RowMajor>;
+
+// The Gram-Schmidt passes against the basis, row by row: the basis is row-major, so one pass
+// reads each row once, and the second pass's projection is fused with the first's subtraction
+// (three reads of the basis for classical Gram-Schmidt twice, where four products through Eigen's
+// GEMM also pack the basis each time: that packing was a quarter of the spectrum on michael0).
+
+/// One row of a block, or of the coefficients, as a packet (one AVX2 register of four doubles).
+using Row = Eigen::Array<double, b, 1>;
+
+/// Rows of the basis taken together: each coefficient row is loaded and stored once for four
+/// basis rows, not once per row (the passes were bound by those loads and stores).
+constexpr Eigen::Index rows_per_step = 4;
+
+/// c += V^T w over rows first .. first + count (count <= rows_per_step) of the first m columns.
+void add_projection_rows(const Basis& basis, Eigen::Index m, const Vector_block& w, Eigen::Index first,
+                         Eigen::Index count, Coefficients& c) {
+  const Eigen::Index stride = basis.cols();
+  const double* v = basis.data() + first * stride;
+  if (count == rows_per_step) {
+    const Row w0 = Eigen::Map<const Row>(w.data() + first * b), w1 = Eigen::Map<const Row>(w.data() + (first + 1) * b),
+              w2 = Eigen::Map<const Row>(w.data() + (first + 2) * b),
+              w3 = Eigen::Map<const Row>(w.data() + (first + 3) * b);
+    for (Eigen::Index j = 0; j < m; ++j)
+      Eigen::Map<Row>(c.data() + j * b) +=
+          v[j] * w0 + v[stride + j] * w1 + v[2 * stride + j] * w2 + v[3 * stride + j] * w3;
+    return;
+  }
+  for (Eigen::Index r = 0; r < count; ++r) {
+    const Row wr = Eigen::Map<const Row>(w.data() + (first + r) * b);
+    for (Eigen::Index j = 0; j < m; ++j) Eigen::Map<Row>(c.data() + j * b) += v[r * stride + j] * wr;
+  }
+}
+
+/// c = V^T w over the first m basis columns.
+void project(const Basis& basis, Eigen::Index m, const Vector_block& w, Coefficients& c) {
+  c.setZero(m, b);
+  for (Eigen::Index i = 0; i < basis.rows(); i += rows_per_step)
+    add_projection_rows(basis, m, w, i, std::min(rows_per_step, basis.rows() - i), c);
+}
+
+/// w -= V c over rows first .. first + count (count <= rows_per_step).
+void subtract_rows(const Basis& basis, Eigen::Index m, const Coefficients& c, Vector_block& w, Eigen::Index first,
+                   Eigen::Index count) {
+  const Eigen::Index stride = basis.cols();
+  Row sum[rows_per_step];
+  for (Eigen::Index r = 0; r < count; ++r) sum[r].setZero();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const Row cj = Eigen::Map<const Row>(c.data() + j * b);
+    for (Eigen::Index r = 0; r < count; ++r) sum[r] += basis.data()[(first + r) * stride + j] * cj;
+  }
+  for (Eigen::Index r = 0; r < count; ++r) Eigen::Map<Row>(w.data() + (first + r) * b) -= sum[r];
+}
+
+/// w -= V c; then, if `next` is given, next = V^T w of the updated w (fused: one read of the basis).
+void subtract(const Basis& basis, Eigen::Index m, const Coefficients& c, Vector_block& w, Coefficients* next) {
+  if (next) next->setZero(m, b);
+  const Eigen::Index n = basis.rows();
+  for (Eigen::Index i = 0; i < n; i += rows_per_step) {
+    const Eigen::Index count = std::min(rows_per_step, n - i);
+    subtract_rows(basis, m, c, w, i, count);
+    if (next) add_projection_rows(basis, m, w, i, count, *next);
+  }
+}
+
+/// Orthonormalizes the columns of `w` against the first `m` columns of `basis` (classical
+/// Gram-Schmidt twice) and among themselves (modified Gram-Schmidt twice): on return w holds Q
+/// with A V_j = V C + Q R, `projection` = C (m x b, both passes) and `coupling` = R (upper
+/// triangular). A column that loses all but 1e-10 of its norm is dependent on what came before
+/// (an invariant subspace was found): it is replaced by a random vector orthogonal to everything,
+/// with a zero coupling.
+void orthonormalize(const Basis& basis, Eigen::Index m, Vector_block& w, Eigen::MatrixXd& projection,
+                    Eigen::MatrixXd& coupling, std::mt19937_64& rng) {
+  Coefficients first, second;
+  if (m > 0) {
+    project(basis, m, w, first);
+    subtract(basis, m, first, w, &second);
+    subtract(basis, m, second, w, nullptr);
+    projection = first + second;
+  } else {
+    projection.setZero(0, b);
+  }
+  coupling.setZero(b, b);
+  for (int c = 0; c < b; ++c) {
+    const double before = w.col(c).norm();
+    for (int pass = 0; pass < 2; ++pass)
+      for (int d = 0; d < c; ++d) {
+        const double h = w.col(d).dot(w.col(c));
+        w.col(c) -= h * w.col(d);
+        coupling(d, c) += h;
+      }
+    const double norm = w.col(c).norm();
+    if (norm > 1e-10 * before) {
+      coupling(c, c) = norm;
+      w.col(c) /= norm;
+      continue;
+    }
+    for (Eigen::Index i = 0; i < w.rows(); ++i) w(i, c) = centred_uniform(rng);
+    for (int pass = 0; pass < 2; ++pass) {
+      if (m > 0) w.col(c) -= basis.leftCols(m) * (basis.leftCols(m).transpose() * w.col(c));
+      for (int d = 0; d < c; ++d) w.col(c) -= w.col(d).dot(w.col(c)) * w.col(d);
+    }
+    w.col(c).normalize();
+  }
+}
+
+}  // namespace
+
+void solve_lower_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x) {
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  const double* value = lower.valuePtr();
+  double* data = x.data();
+  for (Eigen::Index j = 0; j < lower.cols(); ++j) {
+    double* xj = data + j * b;
+    const double inverse_diagonal = 1.0 / value[outer[j]];
+    double solved[b];
+    for (int c = 0; c < b; ++c) solved[c] = xj[c] *= inverse_diagonal;
+    for (int p = outer[j] + 1; p < outer[j + 1]; ++p) {
+      double* xi = data + static_cast<std::size_t>(inner[p]) * b;
+      const double l = value[p];
+      for (int c = 0; c < b; ++c) xi[c] -= l * solved[c];
+    }
+  }
+}
+
+void solve_lower_transposed_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x) {
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  const double* value = lower.valuePtr();
+  double* data = x.data();
+  for (Eigen::Index j = lower.cols() - 1; j >= 0; --j) {
+    double* xj = data + j * b;
+    double sum[b];
+    for (int c = 0; c < b; ++c) sum[c] = xj[c];
+    for (int p = outer[j] + 1; p < outer[j + 1]; ++p) {
+      const double* xi = data + static_cast<std::size_t>(inner[p]) * b;
+      const double l = value[p];
+      for (int c = 0; c < b; ++c) sum[c] -= l * xi[c];
+    }
+    const double inverse_diagonal = 1.0 / value[outer[j]];
+    for (int c = 0; c < b; ++c) xj[c] = sum[c] * inverse_diagonal;
+  }
+}
+
+Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vector_block&)>& apply,
+                                   const Block_lanczos_options& options) {
+  const Eigen::Index max_basis = options.max_basis;
+  const int wanted = options.wanted;
+  if (wanted < 1 || max_basis % b != 0 || max_basis < wanted + b || n < max_basis + b)
+    throw std::invalid_argument("block_lanczos: " + std::to_string(wanted) + " wanted eigenpairs, a basis of " +
+                                std::to_string(max_basis) + " and n = " + std::to_string(n) + " do not fit");
+  const Eigen::Index kept_at_restart = std::max<Eigen::Index>(wanted, max_basis / 2);
+  std::mt19937_64 rng(options.seed);
+  Basis basis(n, max_basis);
+  Eigen::MatrixXd projected = Eigen::MatrixXd::Zero(max_basis, max_basis);  // V^T A V
+  Vector_block w(n, b);
+  Eigen::MatrixXd projection, coupling;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int c = 0; c < b; ++c) w(i, c) = centred_uniform(rng);
+  orthonormalize(basis, 0, w, projection, coupling, rng);
+  basis.leftCols(b) = w;
+
+  // Invariant: the first `applied` columns have their images A v in span(basis, next block);
+  // the block after them (columns applied .. applied + b) is the next one to apply A to.
+  Eigen::Index applied = 0;
+  Block_lanczos_result result;
+  result.basis_fills = 1;
+  Vector_block block(n, b);
+  const double smallest_scale = std::pow(std::numeric_limits<double>::epsilon(), 2.0 / 3.0);
+  while (true) {
+    block = basis.middleCols(applied, b);
+    apply(block);
+    result.applications += b;
+    w.swap(block);
+    const Eigen::Index m = applied + b;
+    orthonormalize(basis, m, w, projection, coupling, rng);
+    projected.block(0, applied, m, b) = projection;
+    projected.block(applied, 0, b, m) = projection.transpose();
+    projected.block(applied, applied, b, b) =
+        0.5 * (projection.bottomRows(b) + projection.bottomRows(b).transpose());
+    applied = m;
+
+    // Rayleigh-Ritz; the residual of Ritz pair (theta, V s) is |R s_last|, s_last the entries
+    // of s on the last applied block.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ritz(projected.topLeftCorner(applied, applied));
+    const Eigen::VectorXd theta = ritz.eigenvalues().reverse();
+    const Eigen::MatrixXd s = ritz.eigenvectors().rowwise().reverse();
+    int converged = 0;
+    while (converged < wanted &&
+           (coupling * s.block(applied - b, converged, b, 1)).norm() <=
+               options.tolerance * std::max(smallest_scale, std::abs(theta(converged))))
+      ++converged;
+    if (converged == wanted) {
+      result.values = theta.head(wanted);
+      result.vectors = basis.leftCols(applied) * s.leftCols(wanted);
+      return result;
+    }
+    if (applied + b <= max_basis) {
+      basis.middleCols(applied, b) = w;
+      projected.block(applied, applied - b, b, b) = coupling;
+      projected.block(applied - b, applied, b, b) = coupling.transpose();
+      continue;
+    }
+    // Thick restart: keep the best Ritz vectors (their Rayleigh quotient is diagonal) and go on
+    // from the residual block, coupled to kept vector i by R s_last(i).
+    if (result.basis_fills > options.max_restarts)
+      throw std::runtime_error("block_lanczos: no convergence in " + std::to_string(options.max_restarts) +
+                               " restarts");
+    ++result.basis_fills;
+    const Eigen::MatrixXd kept = basis.leftCols(applied) * s.leftCols(kept_at_restart);
+    basis.leftCols(kept_at_restart) = kept;
+    basis.middleCols(kept_at_restart, b) = w;
+    const Eigen::MatrixXd kept_coupling = coupling * s.block(applied - b, 0, b, kept_at_restart);
+    projected.setZero();
+    projected.topLeftCorner(kept_at_restart, kept_at_restart).diagonal() = theta.head(kept_at_restart);
+    projected.block(kept_at_restart, 0, b, kept_at_restart) = kept_coupling;
+    projected.block(0, kept_at_restart, kept_at_restart, b) = kept_coupling.transpose();
+    applied = kept_at_restart;
+  }
+}
+
+}  // namespace internal
+}  // namespace isomatch
