@@ -2,12 +2,19 @@
 
 #include <Eigen/Dense>
 
+#if defined(ISOMATCH_HAS_TBB)
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace isomatch {
 namespace internal {
@@ -67,35 +74,80 @@ void add_projection_rows(const Basis& basis, Eigen::Index m, const Vector_block&
   }
 }
 
+/// The passes run over a fixed number of row chunks (in parallel with TBB) and add the chunks'
+/// coefficients in chunk order, so that the result is the same bits for any number of threads.
+constexpr Eigen::Index row_chunks = 16;
+
+template <typename Body>
+void for_each_chunk(const Body& body) {
+#if defined(ISOMATCH_HAS_TBB)
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, row_chunks, 1), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    for (Eigen::Index chunk = r.begin(); chunk != r.end(); ++chunk) body(chunk);
+  });
+#else
+  for (Eigen::Index chunk = 0; chunk < row_chunks; ++chunk) body(chunk);
+#endif
+}
+
+/// Rows first .. last of a chunk: whole steps of rows_per_step, the last chunk takes the rest.
+std::pair<Eigen::Index, Eigen::Index> chunk_rows(Eigen::Index n, Eigen::Index chunk) {
+  const Eigen::Index per_chunk = ((n + row_chunks - 1) / row_chunks + rows_per_step - 1) / rows_per_step * rows_per_step;
+  return {std::min(n, chunk * per_chunk), std::min(n, (chunk + 1) * per_chunk)};
+}
+
 /// c = V^T w over the first m basis columns.
 void project(const Basis& basis, Eigen::Index m, const Vector_block& w, Coefficients& c) {
+  std::vector<Coefficients> partial(row_chunks, Coefficients::Zero(m, b));
+  for_each_chunk([&](Eigen::Index chunk) {
+    const auto [first, last] = chunk_rows(basis.rows(), chunk);
+    for (Eigen::Index i = first; i < last; i += rows_per_step)
+      add_projection_rows(basis, m, w, i, std::min(rows_per_step, last - i), partial[chunk]);
+  });
   c.setZero(m, b);
-  for (Eigen::Index i = 0; i < basis.rows(); i += rows_per_step)
-    add_projection_rows(basis, m, w, i, std::min(rows_per_step, basis.rows() - i), c);
+  for (const Coefficients& p : partial) c += p;
 }
 
 /// w -= V c over rows first .. first + count (count <= rows_per_step).
 void subtract_rows(const Basis& basis, Eigen::Index m, const Coefficients& c, Vector_block& w, Eigen::Index first,
                    Eigen::Index count) {
   const Eigen::Index stride = basis.cols();
-  Row sum[rows_per_step];
-  for (Eigen::Index r = 0; r < count; ++r) sum[r].setZero();
-  for (Eigen::Index j = 0; j < m; ++j) {
-    const Row cj = Eigen::Map<const Row>(c.data() + j * b);
-    for (Eigen::Index r = 0; r < count; ++r) sum[r] += basis.data()[(first + r) * stride + j] * cj;
+  const double* v = basis.data() + first * stride;
+  if (count == rows_per_step) {
+    Row s0 = Row::Zero(), s1 = Row::Zero(), s2 = Row::Zero(), s3 = Row::Zero();
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const Row cj = Eigen::Map<const Row>(c.data() + j * b);
+      s0 += v[j] * cj;
+      s1 += v[stride + j] * cj;
+      s2 += v[2 * stride + j] * cj;
+      s3 += v[3 * stride + j] * cj;
+    }
+    Eigen::Map<Row>(w.data() + first * b) -= s0;
+    Eigen::Map<Row>(w.data() + (first + 1) * b) -= s1;
+    Eigen::Map<Row>(w.data() + (first + 2) * b) -= s2;
+    Eigen::Map<Row>(w.data() + (first + 3) * b) -= s3;
+    return;
   }
-  for (Eigen::Index r = 0; r < count; ++r) Eigen::Map<Row>(w.data() + (first + r) * b) -= sum[r];
+  for (Eigen::Index r = 0; r < count; ++r) {
+    Row sum = Row::Zero();
+    for (Eigen::Index j = 0; j < m; ++j) sum += v[r * stride + j] * Eigen::Map<const Row>(c.data() + j * b);
+    Eigen::Map<Row>(w.data() + (first + r) * b) -= sum;
+  }
 }
 
 /// w -= V c; then, if `next` is given, next = V^T w of the updated w (fused: one read of the basis).
 void subtract(const Basis& basis, Eigen::Index m, const Coefficients& c, Vector_block& w, Coefficients* next) {
-  if (next) next->setZero(m, b);
-  const Eigen::Index n = basis.rows();
-  for (Eigen::Index i = 0; i < n; i += rows_per_step) {
-    const Eigen::Index count = std::min(rows_per_step, n - i);
-    subtract_rows(basis, m, c, w, i, count);
-    if (next) add_projection_rows(basis, m, w, i, count, *next);
-  }
+  std::vector<Coefficients> partial(next ? row_chunks : 0, Coefficients::Zero(m, b));
+  for_each_chunk([&](Eigen::Index chunk) {
+    const auto [first, last] = chunk_rows(basis.rows(), chunk);
+    for (Eigen::Index i = first; i < last; i += rows_per_step) {
+      const Eigen::Index count = std::min(rows_per_step, last - i);
+      subtract_rows(basis, m, c, w, i, count);
+      if (next) add_projection_rows(basis, m, w, i, count, partial[chunk]);
+    }
+  });
+  if (!next) return;
+  next->setZero(m, b);
+  for (const Coefficients& p : partial) *next += p;
 }
 
 /// Orthonormalizes the columns of `w` against the first `m` columns of `basis` (classical

@@ -188,8 +188,8 @@ void recover_missed_copies(const Sparse& stiffness, const Sparse& unit_mass, con
 
 /// Basis columns of the block solver for k wanted eigenpairs: Spectra's rule below (3 (k + 2),
 /// at least k + 18) rounded up to whole blocks. Measured on michael0 (k = 11 and 21): a basis
-/// of 2 (k + 2) needs 6-24% more operator applications; keeping half the basis at a restart
-/// against only k + 2 + one block is within 6%.
+/// of 2 (k + 2) needs 6-24% more operator applications, and keeping half the basis at a restart
+/// (block_lanczos) up to 8% fewer than keeping only k + 2 + one block.
 Eigen::Index block_basis(int k) {
   const Eigen::Index spectra_rule = std::max<Eigen::Index>(3 * (k + 2), k + 2 + 16);
   return (spectra_rule + lanczos_block_size - 1) / lanczos_block_size * lanczos_block_size;

@@ -4,6 +4,7 @@
 #include <isomatch/internal/fem_matrices.h>
 #include <isomatch/shape_generators.h>
 #include <isomatch/spectrum.h>
+#include <isomatch/threads.h>
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
@@ -285,4 +286,16 @@ BOOST_AUTO_TEST_CASE(block_lanczos_equals_spectra_lanczos) {
       }
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(spectrum_bits_do_not_depend_on_the_number_of_threads) {
+  // The block solver's Gram-Schmidt passes run over fixed row chunks in parallel, summed in
+  // chunk order: one thread and every core give the same bits.
+  const Mesh mesh = make_torus(2.0, 0.7, 120, 60);
+  set_thread_limit(1);
+  const Spectrum one = spectrum_of(mesh, 11);
+  set_thread_limit(0);
+  const Spectrum all = spectrum_of(mesh, 11);
+  BOOST_TEST(one.eigenvalues == all.eigenvalues);
+  BOOST_TEST((one.eigenfunctions - all.eigenfunctions).cwiseAbs().maxCoeff() == 0.0);
 }
