@@ -150,26 +150,45 @@ void subtract(const Basis& basis, Eigen::Index m, const Coefficients& c, Vector_
   for (const Coefficients& p : partial) *next += p;
 }
 
-/// Orthonormalizes the columns of `w` against the first `m` columns of `basis` (classical
-/// Gram-Schmidt twice) and among themselves (modified Gram-Schmidt twice): on return w holds Q
-/// with A V_j = V C + Q R, `projection` = C (m x b, both passes) and `coupling` = R (upper
-/// triangular). A column that loses all but 1e-10 of its norm is dependent on what came before
-/// (an invariant subspace was found): it is replaced by a random vector orthogonal to everything,
-/// with a zero coupling.
-void orthonormalize(const Basis& basis, Eigen::Index m, Vector_block& w, Eigen::MatrixXd& projection,
-                    Eigen::MatrixXd& coupling, std::mt19937_64& rng) {
-  Coefficients first, second;
+/// Orthonormalizes the columns of `w` = A V_j (V_j: basis columns m - b .. m) against the first
+/// `m` basis columns and among themselves: on return w holds Q with A V_j = V C + Q R,
+/// `projection` = C (m x b) and `coupling` = R (upper triangular). First the local step of the
+/// Lanczos recurrence: the coupling to the earlier columns is known (`known`, rows `known_from`
+/// .. m - b: the previous block's R^T, or every kept Ritz vector's after a restart) and V_j's own
+/// block is projected out, which leaves only rounding against the rest of the basis. Then a
+/// classical Gram-Schmidt pass against the whole basis, and a second one only for a block in
+/// which a column lost more than half its norm to the first (Daniel-Gragg-Kaufman-Stewart:
+/// twice is enough, and once is when the norm survives): two reads of the basis per block
+/// instead of three. Among themselves the columns take modified Gram-Schmidt twice. A column
+/// that loses all but 1e-10 of its norm is dependent on what came before (an invariant subspace
+/// was found): it is replaced by a random vector orthogonal to everything, with a zero coupling.
+void orthonormalize(const Basis& basis, Eigen::Index m, Eigen::Index known_from, const Eigen::MatrixXd& known,
+                    Vector_block& w, Eigen::MatrixXd& projection, Eigen::MatrixXd& coupling, std::mt19937_64& rng) {
+  const Eigen::Array<double, 1, b> incoming = w.colwise().norm().array();
+  projection.setZero(m, b);
   if (m > 0) {
+    const Eigen::Index current = m - b;
+    if (current > known_from) {
+      w.noalias() -= basis.middleCols(known_from, current - known_from) * known;
+      projection.middleRows(known_from, current - known_from) = known;
+    }
+    const Eigen::MatrixXd own = basis.middleCols(current, b).transpose() * w;
+    w.noalias() -= basis.middleCols(current, b) * own;
+    projection.bottomRows(b) = own;
+
+    Coefficients first, second;
     project(basis, m, w, first);
-    subtract(basis, m, first, w, &second);
-    subtract(basis, m, second, w, nullptr);
-    projection = first + second;
-  } else {
-    projection.setZero(0, b);
+    bool once_is_enough = true;
+    for (int c = 0; c < b; ++c) once_is_enough = once_is_enough && first.col(c).norm() <= 0.5 * w.col(c).norm();
+    subtract(basis, m, first, w, once_is_enough ? nullptr : &second);
+    projection += first;
+    if (!once_is_enough) {
+      subtract(basis, m, second, w, nullptr);
+      projection += second;
+    }
   }
   coupling.setZero(b, b);
   for (int c = 0; c < b; ++c) {
-    const double before = w.col(c).norm();
     for (int pass = 0; pass < 2; ++pass)
       for (int d = 0; d < c; ++d) {
         const double h = w.col(d).dot(w.col(c));
@@ -177,7 +196,7 @@ void orthonormalize(const Basis& basis, Eigen::Index m, Vector_block& w, Eigen::
         coupling(d, c) += h;
       }
     const double norm = w.col(c).norm();
-    if (norm > 1e-10 * before) {
+    if (norm > 1e-10 * incoming(c)) {
       coupling(c, c) = norm;
       w.col(c) /= norm;
       continue;
@@ -245,12 +264,15 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
   Eigen::MatrixXd projection, coupling;
   for (Eigen::Index i = 0; i < n; ++i)
     for (int c = 0; c < b; ++c) w(i, c) = centred_uniform(rng);
-  orthonormalize(basis, 0, w, projection, coupling, rng);
+  orthonormalize(basis, 0, 0, Eigen::MatrixXd(), w, projection, coupling, rng);
   basis.leftCols(b) = w;
 
   // Invariant: the first `applied` columns have their images A v in span(basis, next block);
   // the block after them (columns applied .. applied + b) is the next one to apply A to.
   Eigen::Index applied = 0;
+  // Rows coupled_from .. applied of the next block's column of V^T A V are known: the previous
+  // block's (or, after a restart, every kept vector's) coupling to it; the rows above are zero.
+  Eigen::Index coupled_from = 0;
   Block_lanczos_result result;
   result.basis_fills = 1;
   Vector_block block(n, b);
@@ -261,7 +283,8 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
     result.applications += b;
     w.swap(block);
     const Eigen::Index m = applied + b;
-    orthonormalize(basis, m, w, projection, coupling, rng);
+    orthonormalize(basis, m, coupled_from, projected.block(coupled_from, applied, applied - coupled_from, b), w,
+                   projection, coupling, rng);
     projected.block(0, applied, m, b) = projection;
     projected.block(applied, 0, b, m) = projection.transpose();
     projected.block(applied, applied, b, b) =
@@ -287,6 +310,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
       basis.middleCols(applied, b) = w;
       projected.block(applied, applied - b, b, b) = coupling;
       projected.block(applied - b, applied, b, b) = coupling.transpose();
+      coupled_from = applied - b;
       continue;
     }
     // Thick restart: keep the best Ritz vectors (their Rayleigh quotient is diagonal) and go on
@@ -304,6 +328,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
     projected.block(kept_at_restart, 0, b, kept_at_restart) = kept_coupling;
     projected.block(0, kept_at_restart, kept_at_restart, b) = kept_coupling.transpose();
     applied = kept_at_restart;
+    coupled_from = 0;
   }
 }
 
