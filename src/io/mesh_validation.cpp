@@ -40,6 +40,27 @@ std::uint64_t edge_key(std::size_t a, std::size_t b) {
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
 }
 
+using Keyed_edges = std::vector<std::pair<std::uint64_t, std::uint32_t>>;
+
+/// Sorts (edge_key, payload) pairs into the order std::sort gives them (by key, then payload) in
+/// linear time: a counting sort by the edge's smaller vertex (the key's high half), then an
+/// insertion sort of each vertex's few edges. The three edge sorts of reading a mesh had been a
+/// fifth of `isomatch info` on michael0 (315,084 directed edges).
+void sort_by_edge_key(Keyed_edges& keyed) {
+  std::uint64_t largest = 0;
+  for (const auto& e : keyed) largest = std::max(largest, e.first >> 32);
+  std::vector<std::size_t> start(static_cast<std::size_t>(largest) + 2, 0);
+  for (const auto& e : keyed) ++start[(e.first >> 32) + 1];
+  for (std::size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+  Keyed_edges sorted(keyed.size());
+  std::vector<std::size_t> next(start.begin(), start.end() - 1);
+  for (const auto& e : keyed) sorted[next[e.first >> 32]++] = e;
+  for (std::size_t v = 0; v + 1 < start.size(); ++v)
+    for (std::size_t i = start[v] + 1; i < start[v + 1]; ++i)
+      for (std::size_t j = i; j > start[v] && sorted[j] < sorted[j - 1]; --j) std::swap(sorted[j], sorted[j - 1]);
+  keyed.swap(sorted);
+}
+
 std::string point_text(const std::array<double, 3>& p) {
   std::ostringstream s;
   s.precision(6);
@@ -312,22 +333,23 @@ struct Edge_check {
 /// otherwise), and whether the orientation is consistent.
 Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source,
                        bool strict) {
-  std::vector<std::uint64_t> edges;  // (min << 32 | max) << 1 | direction
+  Keyed_edges edges;  // (edge_key, direction)
   edges.reserve(triangles.size() * 3);
   for (const auto& t : triangles)
     for (int c = 0; c < 3; ++c) {
       const std::uint32_t a = t[c], b = t[(c + 1) % 3];
-      edges.push_back((edge_key(a, b) << 1) | (a < b ? 0u : 1u));
+      edges.push_back({edge_key(a, b), a < b ? 0u : 1u});
     }
-  std::sort(edges.begin(), edges.end());
+  sort_by_edge_key(edges);
   Edge_check check;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
-    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) ++j;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
     if (j - i > 2 && !strict) {
       ++check.non_manifold;
     } else if (j - i > 2) {
-      const std::uint32_t a = static_cast<std::uint32_t>(edges[i] >> 33), b = static_cast<std::uint32_t>((edges[i] >> 1) & 0xffffffffu);
+      const std::uint32_t a = static_cast<std::uint32_t>(edges[i].first >> 32),
+                          b = static_cast<std::uint32_t>(edges[i].first & 0xffffffffu);
       throw Invalid_mesh_error(source + ": non-manifold edge between vertices " + std::to_string(a) + " " +
                                point_text(soup.points[a]) + " and " + std::to_string(b) + " " +
                                point_text(soup.points[b]) + " (in " + std::to_string(j - i) + " faces)");
@@ -348,11 +370,11 @@ std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Tr
     const Triangle& t = triangles[f];
     return 3 * f + (t[0] == v ? 0u : t[1] == v ? 1u : 2u);
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  Keyed_edges keyed;
   keyed.reserve(3 * triangles.size());
   for (std::uint32_t f = 0; f < triangles.size(); ++f)
     for (int c = 0; c < 3; ++c) keyed.push_back({edge_key(triangles[f][c], triangles[f][(c + 1) % 3]), f});
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_edge_key(keyed);
   for (std::size_t i = 0; i + 1 < keyed.size(); ++i) {
     if (keyed[i].first != keyed[i + 1].first) continue;
     const std::uint32_t f = keyed[i].second, g = keyed[i + 1].second;
@@ -467,12 +489,12 @@ Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::stri
   const std::size_t n = arrays.points.size(), m = arrays.triangles.size();
   // Directed edge 3f+c runs from corner c to corner c+1 of triangle f. Sorting them by
   // undirected key puts the two halves of an interior edge next to each other.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(3 * m);
+  Keyed_edges keyed(3 * m);
   for (std::size_t f = 0; f < m; ++f)
     for (int c = 0; c < 3; ++c)
       keyed[3 * f + c] = {edge_key(arrays.triangles[f][c], arrays.triangles[f][(c + 1) % 3]),
                           static_cast<std::uint32_t>(3 * f + c)};
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_edge_key(keyed);
   auto source_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][d % 3]; };
   auto target_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][(d % 3 + 1) % 3]; };
 
