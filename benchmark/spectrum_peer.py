@@ -12,7 +12,10 @@ the ratios (isomatch / peer) are what to compare across machines and days.
 The peer's eigenvalues are checked against isomatch's (relative difference printed), so the two
 solve the same problem.
 
-Usage: spectrum_peer.py --isomatch build/tool/isomatch [--repeats 3] [--k 11] MESH_OR_FOLDER...
+With --baseline OTHER, a second build (say the previous commit's) is timed in the same repeats,
+interleaved with the first: a before/after comparison on a machine whose speed drifts.
+
+Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] MESH_OR_FOLDER...
 A folder stands for its median mesh by vertex count (ties broken by file name).
 """
 import argparse
@@ -137,45 +140,54 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--k", type=int, default=11, help="eigenpairs of `isomatch spectrum` and of the peer")
     parser.add_argument("--no-describe", action="store_true", help="time the spectrum only")
+    parser.add_argument("--baseline", help="a second isomatch executable (another build), timed in the same repeats")
     parser.add_argument("meshes", nargs="+")
     args = parser.parse_args()
 
+    builds = [("isomatch", args.isomatch)] + ([("baseline", args.baseline)] if args.baseline else [])
     for given in args.meshes:
         path = median_mesh(given) if os.path.isdir(given) else given
         points, triangles = read_off(path)
         stiffness, mass, area = fem_matrices(points, triangles)
         unit_mass = mass / area
-        peer, ours, describe, stages = [], [], [], []
+        peer = []
+        ours = {name: [] for name, _ in builds}
+        describe = {name: [] for name, _ in builds}
+        stages = {name: [] for name, _ in builds}
+        our_values = {}
         with tempfile.TemporaryDirectory() as scratch:
             for _ in range(args.repeats):
                 start = time.perf_counter()
                 peer_values = peer_solve(stiffness, unit_mass, args.k)
                 peer.append(time.perf_counter() - start)
-                seconds, out = run_seconds([args.isomatch, "spectrum", path, "--k", str(args.k), "--json"])
-                ours.append(seconds)
-                our_values = np.array(json.loads(out)["eigenvalues"]) * area
-                if not args.no_describe:
-                    seconds, out = run_seconds([args.isomatch, "describe", path, "--json",
-                                                "-o", os.path.join(scratch, "shape.isod")])
-                    describe.append(seconds)
-                    stages.append(json.loads(out)["seconds"])
-        if our_values.size != peer_values.size:
-            raise SystemExit(f"{path}: isomatch returned {our_values.size} eigenvalues, the peer {peer_values.size}")
-        difference = np.max(np.abs(our_values[1:] - peer_values[1:]) / np.abs(peer_values[1:]))
+                for name, executable in builds:
+                    seconds, out = run_seconds([executable, "spectrum", path, "--k", str(args.k), "--json"])
+                    ours[name].append(seconds)
+                    our_values[name] = np.array(json.loads(out)["eigenvalues"]) * area
+                    if not args.no_describe:
+                        seconds, out = run_seconds([executable, "describe", path, "--json",
+                                                    "-o", os.path.join(scratch, "shape.isod")])
+                        describe[name].append(seconds)
+                        stages[name].append(json.loads(out)["seconds"])
         peer_median = statistics.median(peer)
         print(f"{os.path.basename(path)}: {points.shape[0]} vertices, {triangles.shape[0]} faces, "
               f"median of {args.repeats}")
-        print(f"  scipy eigsh solve (k={args.k})     {peer_median:7.3f} s   1.00x   "
-              f"(max rel. difference of lambda_2..{args.k} to isomatch: {difference:.1e})")
-        print(f"  isomatch spectrum --k {args.k:<3}        {statistics.median(ours):7.3f} s   "
-              f"{statistics.median(ours) / peer_median:.2f}x   (process, reading included)")
-        if describe:
-            split = {key: statistics.median(s[key] for s in stages) for key in stages[0]}
-            print(f"  isomatch describe                {statistics.median(describe):7.3f} s   "
-                  f"{statistics.median(describe) / peer_median:.2f}x   (process; stages: " +
-                  ", ".join(f"{key} {value:.3f}" for key, value in split.items()) + ")")
+        print(f"  scipy eigsh solve (k={args.k})     {peer_median:7.3f} s   1.00x")
+        for name, executable in builds:
+            values = our_values[name]
+            if values.size != peer_values.size:
+                raise SystemExit(f"{path}: {executable} returned {values.size} eigenvalues, the peer {peer_values.size}")
+            difference = np.max(np.abs(values[1:] - peer_values[1:]) / np.abs(peer_values[1:]))
+            median = statistics.median(ours[name])
+            print(f"  {name} spectrum --k {args.k:<3}        {median:7.3f} s   {median / peer_median:.2f}x   "
+                  f"(process, reading included; max rel. difference of lambda_2..{args.k} to the peer: "
+                  f"{difference:.1e})")
+            if describe[name]:
+                split = {key: statistics.median(s[key] for s in stages[name]) for key in stages[name][0]}
+                median = statistics.median(describe[name])
+                print(f"  {name} describe                {median:7.3f} s   {median / peer_median:.2f}x   "
+                      f"(process; stages: " + ", ".join(f"{key} {value:.3f}" for key, value in split.items()) + ")")
         sys.stdout.flush()
-
 
 if __name__ == "__main__":
     main()

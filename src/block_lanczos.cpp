@@ -43,9 +43,9 @@ using Basis = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 using Coefficients = Eigen::Matrix<double, Eigen::Dynamic, b, Eigen::RowMajor>;
 
 // The Gram-Schmidt passes against the basis, row by row: the basis is row-major, so one pass
-// reads each row once, and the second pass's projection is fused with the first's subtraction
-// (three reads of the basis for classical Gram-Schmidt twice, where four products through Eigen's
-// GEMM also pack the basis each time: that packing was a quarter of the spectrum on michael0).
+// reads each row once, and a second pass's projection (when one is needed) is fused with the
+// first's subtraction. Through Eigen's GEMM each of these tall, thin products also packed the
+// whole basis first: that packing had been a quarter of the spectrum on michael0.
 
 /// One row of a block, or of the coefficients, as a packet (one AVX2 register of four doubles).
 using Row = Eigen::Array<double, b, 1>;

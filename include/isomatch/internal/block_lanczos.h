@@ -59,11 +59,12 @@ struct Block_lanczos_result {
 };
 
 /// The `wanted` largest eigenpairs of the symmetric n x n operator that `apply` applies to a
-/// block in place. Thick-restarted block Lanczos with full reorthogonalization (classical
-/// Gram-Schmidt twice against the whole basis), so the projected matrix is the Rayleigh quotient
-/// of the basis itself; at a restart the `max_basis` / 2 best Ritz vectors are kept. A block that
-/// loses rank (an invariant subspace) is completed with seeded random vectors. Deterministic: the
-/// same inputs give the same bits. Needs n >= max_basis + lanczos_block_size.
+/// block in place. Thick-restarted block Lanczos with full reorthogonalization (after the local
+/// step of the recurrence, classical Gram-Schmidt against the whole basis, twice where a column
+/// lost half its norm), so the projected matrix is the Rayleigh quotient of the basis itself; at
+/// a restart the `max_basis` / 2 best Ritz vectors are kept. A block that loses rank (an
+/// invariant subspace) is completed with seeded random vectors. Deterministic: the same inputs
+/// give the same bits, whatever the number of threads. Needs n >= max_basis + lanczos_block_size.
 Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vector_block&)>& apply,
                                    const Block_lanczos_options& options);
 
