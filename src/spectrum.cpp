@@ -202,7 +202,6 @@ constexpr std::uint64_t block_start_seed = 20091;
 Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mass, int k,
                             const Spectrum_options& options, Spectrum& spectrum) {
   const Sparse& lower = cholesky.matrixL().nestedExpression();
-  require_diagonal_first(lower);
   Vector_block massed(permuted_mass.rows(), lanczos_block_size);
   const auto apply = [&](Vector_block& x) {
     solve_lower_transposed_block(lower, x);
@@ -245,7 +244,6 @@ Ritz_pairs spectra_ritz_pairs(Shift_invert_operator& op, int k, const Spectrum_o
 /// scaling makes them B-orthonormal), four at a time through the block solve.
 Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pairs, int k) {
   const Sparse& lower = cholesky.matrixL().nestedExpression();
-  require_diagonal_first(lower);
   const Eigen::Index n = lower.rows();
   Eigen::MatrixXd permuted(n, k);
   Vector_block block(n, lanczos_block_size);
@@ -270,6 +268,8 @@ Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k
                        "(the mesh may have badly shaped triangles)");
   Sparse permuted_mass;
   permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
+  // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
+  require_diagonal_first(cholesky.matrixL().nestedExpression());
   Shift_invert_operator op(cholesky, permuted_mass);
 
   Ritz_pairs pairs = options.eigensolver == Eigensolver::block_lanczos && block_basis(k) + lanczos_block_size <= n
