@@ -147,10 +147,11 @@ const std::set<std::string>& method_families() {
 
 namespace {
 
-// The paper's parameters: every default, the geodesic distance.
+// The paper's parameters: every default, the geodesic distance and the paper's sampling.
 Descriptor_parameters paper_parameters() {
   Descriptor_parameters p;
   p.distance = Descriptor_distance::geodesic;
+  p.sampling_strategy = Sampling_strategy::ours;
   return p;
 }
 

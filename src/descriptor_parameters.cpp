@@ -15,10 +15,10 @@ namespace {
 // ----- the text form of one value, by type -----
 
 constexpr const char* simplification_names[] = {"none", "paper_epsilon", "persistence"};
-constexpr const char* sampling_strategy_names[] = {"ours", "fps", "uniform"};
+constexpr const char* sampling_strategy_names[] = {"ours", "fps", "uniform", "anchored_fps"};
 constexpr const char* distance_names[] = {"geodesic", "diffusion", "biharmonic"};
 static_assert(std::size(simplification_names) == std::size_t(Critical_point_simplification::persistence) + 1);
-static_assert(std::size(sampling_strategy_names) == std::size_t(Sampling_strategy::uniform) + 1);
+static_assert(std::size(sampling_strategy_names) == std::size_t(Sampling_strategy::anchored_fps) + 1);
 static_assert(std::size(distance_names) == std::size_t(Descriptor_distance::biharmonic) + 1);
 
 template <typename Enum, std::size_t N>

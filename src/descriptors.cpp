@@ -121,8 +121,7 @@ namespace {
 
 /// The descriptor from the pipeline's results: the PSSDs and reference distances over the
 /// distances among Q of the kind `distance` chooses (Q was sampled with geodesic distances in
-/// every case, the paper's sampling), the FV and sorted features, the samples and the spectrum's
-/// eigenvalues.
+/// every case), the FV and sorted features, the samples and the spectrum's eigenvalues.
 void assemble_descriptor(const Triangle_arrays& mesh, const Descriptor_parameters& p, const Shape_analysis& a,
                          Shape_descriptor& descriptor) {
   Eigen::MatrixXd spectral;
@@ -195,8 +194,11 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
 #endif
   const Clock::time_point t2 = Clock::now();
 
-  const Sampling_options sampling = sampling_options(p);
-  if (p.sampling_strategy == Sampling_strategy::ours)
+  Sampling_options sampling = sampling_options(p);
+  // A spectral descriptor reads Q's geodesic distances nowhere (its distances come from the
+  // embedding), so the farthest-point samplings need not compute them.
+  sampling.geodesic_fields = !spectral_distance;
+  if (p.sampling_strategy == Sampling_strategy::ours || p.sampling_strategy == Sampling_strategy::anchored_fps)
     a.anchors = select_anchors(mesh, vertex_links(mesh), a.spectrum, a.graph, sampling, critical_point_options(p));
   const Clock::time_point t3 = Clock::now();
   a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
@@ -346,7 +348,7 @@ void read_field(Byte_reader& r, const char* name, Critical_point_simplification&
   read_enumerator<Critical_point_simplification, Critical_point_simplification::persistence>(r, name, v);
 }
 void read_field(Byte_reader& r, const char* name, Sampling_strategy& v) {
-  read_enumerator<Sampling_strategy, Sampling_strategy::uniform>(r, name, v);
+  read_enumerator<Sampling_strategy, Sampling_strategy::anchored_fps>(r, name, v);
 }
 void read_field(Byte_reader& r, const char* name, Descriptor_distance& v) {
   read_enumerator<Descriptor_distance, Descriptor_distance::biharmonic>(r, name, v);

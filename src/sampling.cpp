@@ -58,21 +58,33 @@ node_index nearest_node(const Esig_graph& graph, std::uint32_t vertex) {
   return graph.link_nodes[graph.link_offsets[vertex]];
 }
 
-/// Incremental sample set: full fields, pairwise distances and the Voronoi diagram.
+const char* const disconnected_esig =
+    "mesh: the eSIG is disconnected, geodesic distances are undefined between its parts";
+
+/// Incremental sample set: full fields, pairwise distances and the Voronoi diagram, or (without
+/// fields) the Voronoi diagram alone.
 class Sample_set {
  public:
-  explicit Sample_set(const Esig_graph& graph) : m_graph(graph) {
+  Sample_set(const Esig_graph& graph, bool keep_fields) : m_graph(graph), m_keep_fields(keep_fields) {
     m_voronoi.distance.assign(graph.number_of_nodes(), unreached);
     m_voronoi.label.assign(graph.number_of_nodes(), Esig_graph::invalid);
   }
 
   void add(node_index node) {
+    if (!m_keep_fields) {
+      // Only the new cell changes, and its search settles nothing beyond it: the nodes whose
+      // distance it improves are the nodes a full field would have improved, to the same bits
+      // (every node on the shortest path to an improved node is improved itself).
+      if (!m_nodes.empty() && !std::isfinite(m_voronoi.distance[node])) throw Invalid_mesh_error(disconnected_esig);
+      add_voronoi_source(m_graph, node, m_voronoi, &m_changed);
+      m_nodes.push_back(node);
+      return;
+    }
     Field field;
     geodesic_distances(m_graph, node, field);
     for (std::size_t i = 0; i < m_nodes.size(); ++i) {
       const double d = field[m_nodes[i]];
-      if (!std::isfinite(d))
-        throw Invalid_mesh_error("mesh: the eSIG is disconnected, geodesic distances are undefined between its parts");
+      if (!std::isfinite(d)) throw Invalid_mesh_error(disconnected_esig);
       m_distances[i].push_back(d);
       m_g_max = std::max(m_g_max, d);
     }
@@ -113,6 +125,9 @@ class Sample_set {
     samples.nodes = m_nodes;
     samples.anchors = anchors;
     samples.rejected_candidates = rejected;
+    samples.voronoi = std::move(m_voronoi);
+    samples.voronoi.sources = m_nodes;
+    if (!m_keep_fields) return samples;
     const std::size_t q = m_nodes.size(), n = m_graph.number_of_nodes();
     samples.fields.resize(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(n));
     samples.distances.resize(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q));
@@ -123,13 +138,12 @@ class Sample_set {
     // Both halves from the field of the later sample: make the matrix exactly symmetric.
     samples.distances = (0.5 * (samples.distances + samples.distances.transpose())).eval();
     samples.g_max = m_g_max;
-    samples.voronoi = std::move(m_voronoi);
-    samples.voronoi.sources = m_nodes;
     return samples;
   }
 
  private:
   const Esig_graph& m_graph;
+  const bool m_keep_fields;
   std::vector<node_index> m_nodes;
   std::vector<Field> m_fields;
   std::vector<std::vector<double>> m_distances;
@@ -244,9 +258,10 @@ Anchor_points select_anchors(const Triangle_arrays& mesh, const Vertex_links& li
   // long as the merged cluster's diameter stays below g_t.
   const std::size_t a = raw.size();
   Eigen::MatrixXd d(a, a);
+  std::vector<double> field;
   for (std::size_t i = 0; i < a; ++i) {
-    std::vector<double> field;
-    geodesic_distances(graph, raw[i], field);
+    // The search stops once every anchor is settled: the same distances as a full field.
+    geodesic_distances_to_targets(graph, raw[i], raw, field);
     for (std::size_t j = 0; j < a; ++j) d(i, j) = field[raw[j]];
   }
   d = (0.5 * (d + d.transpose())).eval();
@@ -307,14 +322,15 @@ Shape_samples uniform_samples(const Esig_graph& graph, std::size_t cap, std::uin
   return set.finish(0, 0);
 }
 
-/// The fps strategy: each next sample the node farthest from the set.
-Shape_samples farthest_point_samples(std::size_t cap, Sample_set& set) {
+/// The fps strategy, and anchored_fps after its `anchors` first samples: each next sample the
+/// node farthest from the set.
+Shape_samples farthest_point_samples(std::size_t cap, std::size_t anchors, Sample_set& set) {
   while (set.size() < cap) {
     const node_index next = farthest_node(set.voronoi());
     if (!(set.voronoi().distance[next] > 0)) break;
     set.add(next);
   }
-  return set.finish(0, 0);
+  return set.finish(anchors, 0);
 }
 
 /// §3.3, steps 2-11: the paper's statistically controlled sampling. The Voronoi vertices are
@@ -455,18 +471,20 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
   const std::size_t cap = std::min(options.maximum_number_of_samples, graph.number_of_nodes());
   if (cap < 1) throw Parameter_error("maximum_number_of_samples must be at least 1");
   if (options.histogram_bins < 1) throw Parameter_error("histogram_bins must be at least 1");
-  Sample_set set(graph);
+  const bool farthest_points =
+      options.sampling_strategy == Sampling_strategy::fps || options.sampling_strategy == Sampling_strategy::anchored_fps;
+  Sample_set set(graph, options.geodesic_fields || !farthest_points);
   if (options.sampling_strategy == Sampling_strategy::uniform)
     return uniform_samples(graph, cap, options.random_seed, set);
 
   std::size_t anchor_count = 0;
-  if (options.sampling_strategy == Sampling_strategy::ours) {
+  if (options.sampling_strategy == Sampling_strategy::ours || options.sampling_strategy == Sampling_strategy::anchored_fps) {
     for (node_index node : anchors.nodes)
       if (set.size() < cap) set.add(node);
     anchor_count = set.size();
   }
   if (set.size() == 0) set.add(default_start(graph));
-  if (options.sampling_strategy == Sampling_strategy::fps) return farthest_point_samples(cap, set);
+  if (farthest_points) return farthest_point_samples(cap, anchor_count, set);
 
   Statistical_sampling sampling(mesh, graph, options, set);
   sampling.run(cap);

@@ -107,7 +107,7 @@ BOOST_AUTO_TEST_CASE(parameters_text_refuses_what_to_string_does_not_write) {
   BOOST_CHECK_EXCEPTION(parse_descriptor_parameters(bad_value, "manifest.txt"), Input_error,
                         [](const Input_error& e) { return message_contains(e, "manifest.txt") && message_contains(e, "bins"); });
   std::string bad_choice = text;
-  bad_choice.replace(bad_choice.find("sampling_strategy=ours"), 22, "sampling_strategy=best");
+  bad_choice.replace(bad_choice.find("sampling_strategy=anchored_fps"), 30, "sampling_strategy=best");
   BOOST_CHECK_THROW(parse_descriptor_parameters(bad_choice, "test"), Input_error);
 }
 

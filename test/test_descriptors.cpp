@@ -32,7 +32,9 @@ namespace {
 
 /// The settings of every test here: the paper's (geodesic distances), with a smaller eSIG to
 /// keep the suite fast. test_spectral_distances covers the spectral distances.
-auto test_parameters() { return parameters::esig_surface_points(1500).distance(Descriptor_distance::geodesic); }
+auto test_parameters() {
+  return parameters::esig_surface_points(1500).distance(Descriptor_distance::geodesic).sampling_strategy(Sampling_strategy::ours);
+}
 
 /// x -> scale R x + t, R a rotation about an oblique axis.
 Eigen::Matrix3d test_rotation() {
@@ -340,6 +342,91 @@ BOOST_AUTO_TEST_CASE(farthest_point_sampling_takes_the_farthest_node) {
   BOOST_TEST(worst <= 1e-6 * s.g_max);
   // Selection distances do not increase (up to the same tolerance).
   for (std::size_t k = 2; k < selection.size(); ++k) BOOST_TEST(selection[k] <= selection[k - 1] + 1e-6 * s.g_max);
+}
+
+BOOST_AUTO_TEST_CASE(anchored_fps_is_ours_without_the_chi2_test) {
+  const Described_shape& shape = synthetic_shape();
+  const Esig_graph& graph = shape.analysis.graph;
+  const Anchor_points& anchors = shape.analysis.anchors;
+  const Shape_samples& ours = shape.analysis.samples;
+  const Shape_samples s = internal::sample_shape(shape.arrays, graph, anchors,
+                                                 sampling_options(Sampling_strategy::anchored_fps, 150));
+  BOOST_TEST(s.number_of_samples() == 150u);
+  BOOST_REQUIRE(s.anchors == anchors.nodes.size());
+  BOOST_TEST(std::equal(anchors.nodes.begin(), anchors.nodes.end(), s.nodes.begin()));
+  check_sample_set(graph, s);
+  // After the anchors, each sample is a node farthest from the samples before it (as fps).
+  std::vector<double> nearest(graph.number_of_nodes(), unreached);
+  for (std::size_t k = 0; k < s.number_of_samples(); ++k) {
+    if (k >= s.anchors) BOOST_TEST(nearest[s.nodes[k]] == *std::max_element(nearest.begin(), nearest.end()));
+    const std::vector<double> field = geodesic_distances(graph, s.nodes[k]);
+    for (std::size_t v = 0; v < nearest.size(); ++v) nearest[v] = std::min(nearest[v], field[v]);
+  }
+  // On this shape the paper's chi^2 test accepts the farthest node every time (as on all of the
+  // synthetic and TOSCA shapes, doc/results.md), so `ours` is the same sample set.
+  BOOST_TEST(ours.rejected_candidates == 0u);
+  BOOST_TEST(std::equal(s.nodes.begin(), s.nodes.end(), ours.nodes.begin()));
+}
+
+BOOST_AUTO_TEST_CASE(farthest_points_without_fields_are_the_same_samples) {
+  // Without geodesic fields the Voronoi diagram is updated by searches that stop at each new
+  // cell: the same samples, and the same diagram to the bit, as from full fields.
+  const Described_shape& shape = synthetic_shape();
+  const Esig_graph& graph = shape.analysis.graph;
+  for (Sampling_strategy strategy : {Sampling_strategy::fps, Sampling_strategy::anchored_fps}) {
+    BOOST_TEST_CONTEXT(enumerator_name(strategy)) {
+      Sampling_options options = sampling_options(strategy, 200);
+      const Shape_samples with = internal::sample_shape(shape.arrays, graph, shape.analysis.anchors, options);
+      options.geodesic_fields = false;
+      const Shape_samples without = internal::sample_shape(shape.arrays, graph, shape.analysis.anchors, options);
+      BOOST_TEST(without.nodes == with.nodes, boost::test_tools::per_element());
+      BOOST_TEST(without.anchors == with.anchors);
+      BOOST_TEST(without.voronoi.distance == with.voronoi.distance, boost::test_tools::per_element());
+      BOOST_TEST(without.voronoi.label == with.voronoi.label, boost::test_tools::per_element());
+      BOOST_TEST(without.voronoi.sources == with.voronoi.sources, boost::test_tools::per_element());
+      BOOST_TEST(without.fields.size() == 0);
+      BOOST_TEST(without.distances.size() == 0);
+      BOOST_TEST(without.g_max == 0.0);
+    }
+  }
+  // `ours` needs the fields for its test: the option does not change it.
+  Sampling_options options = sampling_options(Sampling_strategy::ours, 60);
+  options.geodesic_fields = false;
+  const Shape_samples ours = internal::sample_shape(shape.arrays, graph, shape.analysis.anchors, options);
+  BOOST_TEST(std::equal(ours.nodes.begin(), ours.nodes.end(), shape.analysis.samples.nodes.begin()));
+  BOOST_TEST(ours.g_max > 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(spectral_descriptors_by_default_sampling_equal_those_by_ours) {
+  // The default (anchored_fps, diffusion distance, no geodesic fields) against the paper's
+  // sampling with the same distance: the same descriptor but for g_max, not computed.
+  const Described_shape& shape = synthetic_shape();
+  const auto np = parameters::esig_surface_points(1500);
+  const Shape_descriptor by_default = describe_shape(shape.mesh, np);
+  const Shape_descriptor by_ours = describe_shape(shape.mesh, np.sampling_strategy(Sampling_strategy::ours));
+  BOOST_TEST((by_default.parameters.sampling_strategy == Sampling_strategy::anchored_fps));
+  BOOST_TEST((by_default.parameters.distance == Descriptor_distance::diffusion));
+  BOOST_TEST((by_default.pssd == by_ours.pssd));
+  BOOST_TEST((by_default.reference_geodesics == by_ours.reference_geodesics));
+  BOOST_TEST((by_default.samples == by_ours.samples));
+  BOOST_TEST(by_default.anchors == by_ours.anchors);
+  BOOST_TEST(by_default.g_max == 0.0);
+  BOOST_TEST(by_ours.g_max > 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(a_disconnected_esig_is_an_error_with_or_without_fields) {
+  // Two spheres apart: samples on both have no geodesic distance, whichever way Q is kept.
+  Mesh mesh = make_icosphere(3);
+  Mesh other = make_icosphere(3);
+  for (auto v : other.vertices()) other.point(v) = other.point(v) + (Mesh::Point(3, 0, 0) - CGAL::ORIGIN);
+  mesh += other;
+  for (Sampling_strategy strategy : {Sampling_strategy::anchored_fps, Sampling_strategy::ours})
+    for (Descriptor_distance distance : {Descriptor_distance::diffusion, Descriptor_distance::geodesic})
+      BOOST_CHECK_EXCEPTION(
+          describe_shape(mesh, parameters::esig_surface_points(600).sampling_strategy(strategy).distance(distance)),
+          Invalid_mesh_error, [](const Invalid_mesh_error& e) {
+            return std::string(e.what()).find("eSIG is disconnected") != std::string::npos;
+          });
 }
 
 BOOST_AUTO_TEST_CASE(uniform_sampling_depends_on_the_seed_only) {
@@ -854,6 +941,7 @@ BOOST_AUTO_TEST_CASE(the_struct_entry_point_equals_the_named_parameters) {
   Descriptor_parameters p;
   p.esig_surface_points = 1500;  // test_parameters()
   p.distance = Descriptor_distance::geodesic;
+  p.sampling_strategy = Sampling_strategy::ours;
   BOOST_TEST((descriptor_parameters(test_parameters()) == p));
   const Shape_descriptor by_struct = [&] {
     Shape_descriptor d = describe_shape(shape.mesh, p);

@@ -50,7 +50,9 @@ double relative_difference(const std::vector<double>& a, const std::vector<doubl
 bool descriptor_is_finite(const Mesh& mesh) {
   const Shape_descriptor d =
       internal::describe_shape(internal::to_triangle_arrays(mesh, parameters::default_values()), Descriptor_parameters{});
-  bool finite = d.pssd.rows() > 0 && d.area > 0 && std::isfinite(d.g_max) && d.g_max > 0;
+  // g_max is 0 for the default (spectral) descriptor, whose sampling computes no geodesic distances.
+  bool finite = d.pssd.rows() > 0 && d.area > 0 && std::isfinite(d.g_max) && d.g_max >= 0 &&
+                d.reference_geodesics.maxCoeff() > 0;
   for (Eigen::Index i = 0; i < d.pssd.rows(); ++i)
     for (Eigen::Index j = 0; j < d.pssd.cols(); ++j) finite = finite && std::isfinite(double(d.pssd(i, j)));
   finite = finite && d.reference_geodesics.allFinite();

@@ -39,12 +39,19 @@ enum class Sampling_strategy {
   /// Plain farthest point sampling, without anchors, from the node farthest from node 0.
   fps,
   /// Area-uniform random points: the paper's UNIF.
-  uniform
+  uniform,
+  /// Default. The anchors, then plain farthest points: `ours` without the chi^2 test. At the
+  /// paper's threshold the test accepts the first candidate, the farthest node, every time on the
+  /// 42 synthetic and 83 TOSCA shapes, so the two give the same descriptors there, byte for byte
+  /// (doc/results.md); without the test no candidate needs its distances to every sample, so with
+  /// a spectral `distance` the sampling keeps only the Voronoi diagram, updated by searches that
+  /// stop at each new cell's border, instead of |Q| full geodesic fields.
+  anchored_fps
 };
 
 /// The intrinsic distance the PSSD histograms and statistics, their normalization and the
 /// reference-point distances are made of. The sample set Q is chosen with geodesic distances
-/// whatever this choice (the paper's sampling); spectral_distances.h defines the others.
+/// whatever this choice (on the eSIG, as the paper); spectral_distances.h defines the others.
 enum class Descriptor_distance {
   /// The paper's: shortest paths on the eSIG.
   geodesic,

@@ -3,7 +3,9 @@
 //
 // All samples are eSIG nodes. The sampling keeps, for every sample, its full geodesic distance
 // field over the graph: the histograms of eq. (4) need the distances between every pair of
-// samples and from every sample to each candidate, and the descriptors (§4.1) need them again.
+// samples and from every sample to each candidate, and geodesic descriptors (§4.1) need them
+// again. Farthest-point samplings for a spectral descriptor need neither: they keep only the
+// Voronoi diagram (Sampling_options::geodesic_fields).
 #ifndef ISOMATCH_SAMPLING_H
 #define ISOMATCH_SAMPLING_H
 
@@ -21,16 +23,22 @@ namespace isomatch {
 
 /// The sampling's settings: the Descriptor_parameters of the same names (see there).
 struct Sampling_options {
-  Sampling_strategy sampling_strategy = descriptor_defaults::sampling_strategy;  ///< ours, fps or uniform
+  Sampling_strategy sampling_strategy = descriptor_defaults::sampling_strategy;  ///< ours, fps, uniform or anchored_fps
   /// Eigenfunctions 2..number_of_eigenfunctions give the anchors (their maxima and minima).
   int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;
   /// g_t = the smallest geodesic distance among this many plain FPS points (§3.2).
   std::size_t anchor_threshold_samples = descriptor_defaults::anchor_threshold_samples;
   int histogram_bins = descriptor_defaults::histogram_bins;      ///< B of eq. (4)
   double chi2_threshold = descriptor_defaults::chi2_threshold;   ///< d^t_chi2 of step 8
-  /// Hard cap on |Q| for `ours`; the number of samples for `fps` and `uniform`.
+  /// Hard cap on |Q| for `ours`; the number of samples for `fps`, `uniform` and `anchored_fps`.
   std::size_t maximum_number_of_samples = descriptor_defaults::maximum_number_of_samples;
   std::uint64_t random_seed = descriptor_defaults::random_seed;  ///< seed of the uniform strategy
+  /// Whether Q's geodesic distances (Shape_samples::fields, distances, g_max) are computed. When
+  /// false, `fps` and `anchored_fps` keep only the Voronoi diagram, each new sample's search
+  /// stopping where it no longer improves the distance to Q (same samples, same diagram); `ours`
+  /// and `uniform` compute the fields anyway (the chi^2 test needs them; uniform, for now).
+  /// describe_shape() sets it for the geodesic `distance` only.
+  bool geodesic_fields = true;
 };
 
 /// The anchors of §3.2 after geodesic simplification.
@@ -45,7 +53,8 @@ struct Shape_samples {
   std::vector<node_index> nodes;      ///< Q in sampling order (anchors first)
   std::size_t anchors = 0;            ///< how many of the first nodes are anchors
   /// fields(i, v): geodesic distance from sample i to node v (single precision is ample for
-  /// histograms and halves the memory of hundreds of fields).
+  /// histograms and halves the memory of hundreds of fields). Empty, as `distances`, and g_max 0,
+  /// when the sampling was asked for no geodesic fields (Sampling_options::geodesic_fields).
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> fields;
   Eigen::MatrixXd distances;          ///< |Q| x |Q| geodesic distances among the samples
   double g_max = 0;                   ///< the largest of them
@@ -105,7 +114,7 @@ Anchor_points select_anchors(const Triangle_arrays& mesh, const Vertex_links& li
                              const Esig_graph& graph, const Sampling_options& options,
                              const Critical_point_options& critical_options);
 
-/// Q by the chosen strategy: from the anchors for `ours`; `fps` and `uniform`
+/// Q by the chosen strategy: from the anchors for `ours` and `anchored_fps`; `fps` and `uniform`
 /// ignore them (Shape_samples::anchors is then 0).
 Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph, const Anchor_points& anchors,
                            const Sampling_options& options);

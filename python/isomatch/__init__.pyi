@@ -105,7 +105,7 @@ def descriptor_parameters() -> dict[str, Any]: ...
 def describe(mesh: Mesh, *, number_of_eigenfunctions: int = 5, lumped_mass: bool = False,
              critical_point_simplification: str = "persistence", epsilon_ratio: float = 0.2,
              esig_surface_points: int = 8000, esig_use_mesh_vertices: bool = False, esig_neighbors: int = 5,
-             random_seed: int = 20091, anchor_threshold_samples: int = 100, sampling_strategy: str = "ours",
+             random_seed: int = 20091, anchor_threshold_samples: int = 100, sampling_strategy: str = "anchored_fps",
              chi2_threshold: float = 1e-05, maximum_number_of_samples: int = 400, histogram_bins: int = 20,
              number_of_reference_points: int = 100, distance: str = "diffusion", diffusion_time: float = 0.1,
              distance_eigenfunctions: int = 21) -> Descriptor: ...

@@ -185,7 +185,7 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
         descriptors[name] = d
     a, b = descriptors["torus_thin"], descriptors["torus_bumpy"]
     assert a.name == "torus_thin" and a.pssd.shape == (12, 14) and a.reference_geodesics.shape == (12, 12)
-    assert a.parameters["number_of_reference_points"] == 12 and a.parameters["sampling_strategy"] == "ours"
+    assert a.parameters["number_of_reference_points"] == 12 and a.parameters["sampling_strategy"] == "anchored_fps"
     for method in ("bgm", "fv", "sorted", "shapedna", "combined"):
         expected = json.loads(tool("match", tmp_path / "torus_thin_tool.isod", tmp_path / "torus_bumpy_tool.isod",
                                    "--method", method, "--json").stdout)["dissimilarity"]
@@ -265,13 +265,13 @@ def test_parameters_keywords_and_errors(meshes):
     mesh = isomatch.read_mesh(meshes["torus_small"])
     defaults = isomatch.descriptor_parameters()
     assert defaults["number_of_reference_points"] == 100 and defaults["histogram_bins"] == 20
-    assert defaults["sampling_strategy"] == "ours" and defaults["lumped_mass"] is False
+    assert defaults["sampling_strategy"] == "anchored_fps" and defaults["lumped_mass"] is False
     assert defaults["random_seed"] == 20091 and defaults["esig_surface_points"] == 8000
     assert defaults["distance"] == "diffusion" and defaults["distance_eigenfunctions"] == 21
     a = isomatch.describe(mesh, **SMALL)
     assert a.parameters == dict(defaults, **SMALL)
     # Values out of their range or not among the choices: the library's ParameterError.
-    with pytest.raises(isomatch.ParameterError, match="sampling_strategy.*ours, fps or uniform"):
+    with pytest.raises(isomatch.ParameterError, match="sampling_strategy.*ours, fps, uniform or anchored_fps"):
         isomatch.describe(mesh, sampling_strategy="best")
     with pytest.raises(isomatch.ParameterError, match="number_of_reference_points"):
         isomatch.describe(mesh, number_of_reference_points=-1)
@@ -291,7 +291,7 @@ def test_parameters_keywords_and_errors(meshes):
     short = isomatch.describe(mesh, **dict({k: v for k, v in SMALL.items()
                                             if k not in ("number_of_reference_points", "histogram_bins")},
                                            refs=SMALL["number_of_reference_points"], bins=SMALL["histogram_bins"],
-                                           sampling="ours", epsilon=0.2))
+                                           sampling="anchored_fps", epsilon=0.2))
     assert short.parameters == a.parameters
     assert np.array_equal(short.pssd, a.pssd)
     with pytest.raises(TypeError, match="got both number_of_reference_points and refs"):

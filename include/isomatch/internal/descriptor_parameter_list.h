@@ -40,12 +40,13 @@ ISOMATCH_descriptor_parameter(random_seed, std::uint64_t, 20091, 0, std::numeric
     "seed of every random choice (eSIG points, uniform sampling)", CGAL)
 ISOMATCH_descriptor_parameter(anchor_threshold_samples, std::size_t, 100, 0, std::numeric_limits<std::size_t>::max(),
     "anchor-threshold-samples", "farthest-point samples whose smallest distance is the anchor threshold g_t (§3.2)", ISOMATCH)
-ISOMATCH_descriptor_parameter(sampling_strategy, Sampling_strategy, Sampling_strategy::ours, Sampling_strategy::ours,
-    Sampling_strategy::uniform, "sampling", "ours, fps or uniform: how the sample set Q is chosen (Table 2)", ISOMATCH)
+ISOMATCH_descriptor_parameter(sampling_strategy, Sampling_strategy, Sampling_strategy::anchored_fps, Sampling_strategy::ours,
+    Sampling_strategy::anchored_fps, "sampling",
+    "ours, fps, uniform (Table 2) or anchored_fps (ours without the chi^2 test): how the sample set Q is chosen", ISOMATCH)
 ISOMATCH_descriptor_parameter(chi2_threshold, double, 1e-5, std::numeric_limits<double>::lowest(),
     std::numeric_limits<double>::max(), "chi2-threshold", "chi^2 threshold of the sampling's stopping test (§3.3)", ISOMATCH)
 ISOMATCH_descriptor_parameter(maximum_number_of_samples, std::size_t, 400, 2, std::numeric_limits<std::size_t>::max(),
-    "maximum-number-of-samples", "cap on |Q| for ours; the number of samples for fps and uniform", ISOMATCH)
+    "maximum-number-of-samples", "cap on |Q| for ours; the number of samples for fps, uniform and anchored_fps", ISOMATCH)
 ISOMATCH_descriptor_parameter(histogram_bins, int, 20, 1, 100000, "bins", "B: bins of the geodesic histograms", ISOMATCH)
 ISOMATCH_descriptor_parameter(number_of_reference_points, std::size_t, 100, 1, std::numeric_limits<std::size_t>::max(),
     "refs", "r: reference points, the first r samples (fewer if Q is smaller)", ISOMATCH)
