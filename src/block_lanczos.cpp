@@ -303,7 +303,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
       ++converged;
     if (converged == wanted) {
       result.values = theta.head(wanted);
-      result.vectors = basis.leftCols(applied) * s.leftCols(wanted);
+      result.vectors.noalias() = basis.leftCols(applied) * s.leftCols(wanted);  // no n x wanted temporary
       return result;
     }
     if (applied + b <= max_basis) {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
+#include <utility>
 
 namespace isomatch {
 namespace internal {
@@ -222,7 +223,7 @@ Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mas
     throw non_convergence(options);
   }
   spectrum.solver_iterations += result.basis_fills;
-  return {result.values, result.vectors};
+  return {std::move(result.values), std::move(result.vectors)};
 }
 
 /// The k largest nu by Spectra's implicitly restarted Lanczos, one vector at a time (the
