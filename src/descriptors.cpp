@@ -186,11 +186,19 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
     a.graph = build_esig(mesh, esig);
     descriptor.timings.esig = seconds(start, Clock::now());
   };
+  // The anchors' critical points need the vertex links, which need neither of the two.
+  const bool anchored =
+      p.sampling_strategy == Sampling_strategy::ours || p.sampling_strategy == Sampling_strategy::anchored_fps;
+  Vertex_links links;
+  auto compute_links = [&] {
+    if (anchored) links = vertex_links(mesh);
+  };
 #if defined(ISOMATCH_HAS_TBB)
-  tbb::parallel_invoke(compute_spectrum, compute_esig);
+  tbb::parallel_invoke(compute_spectrum, compute_esig, compute_links);
 #else
   compute_spectrum();
   compute_esig();
+  compute_links();
 #endif
   const Clock::time_point t2 = Clock::now();
 
@@ -198,8 +206,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   // A spectral descriptor reads Q's geodesic distances nowhere (its distances come from the
   // embedding), so the farthest-point samplings need not compute them.
   sampling.geodesic_fields = !spectral_distance;
-  if (p.sampling_strategy == Sampling_strategy::ours || p.sampling_strategy == Sampling_strategy::anchored_fps)
-    a.anchors = select_anchors(mesh, vertex_links(mesh), a.spectrum, a.graph, sampling, critical_point_options(p));
+  if (anchored) a.anchors = select_anchors(mesh, links, a.spectrum, a.graph, sampling, critical_point_options(p));
   const Clock::time_point t3 = Clock::now();
   a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
   const Clock::time_point t4 = Clock::now();

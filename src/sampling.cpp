@@ -2,6 +2,10 @@
 
 #include <isomatch/exceptions.h>
 
+#if defined(ISOMATCH_HAS_TBB)
+#include <tbb/parallel_for.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -224,10 +228,20 @@ Anchor_points select_anchors(const Triangle_arrays& mesh, const Vertex_links& li
                              const Critical_point_options& critical_options) {
   Anchor_points anchors;
   const int k = std::min<int>(options.number_of_eigenfunctions, static_cast<int>(spectrum.eigenfunctions.cols()));
+  // The eigenfunctions' critical points are independent (two thirds of this stage for four of
+  // them, 24 of 36 ms on cat7): found at once, then taken in eigenfunction order.
+  std::vector<Critical_points> critical_by_eigenfunction(static_cast<std::size_t>(std::max(k - 1, 0)));
+  auto classify = [&](std::size_t i) {
+    const Eigen::VectorXd f = spectrum.eigenfunctions.col(static_cast<Eigen::Index>(i) + 1);
+    critical_by_eigenfunction[i] = classify_critical_points(mesh, links, f.data(), critical_options);
+  };
+#if defined(ISOMATCH_HAS_TBB)
+  tbb::parallel_for(std::size_t(0), critical_by_eigenfunction.size(), classify);
+#else
+  for (std::size_t i = 0; i < critical_by_eigenfunction.size(); ++i) classify(i);
+#endif
   std::vector<node_index> raw;
-  for (int e = 2; e <= k; ++e) {
-    const Eigen::VectorXd f = spectrum.eigenfunctions.col(e - 1);
-    const Critical_points critical = classify_critical_points(mesh, links, f.data(), critical_options);
+  for (const Critical_points& critical : critical_by_eigenfunction) {
     for (const auto& vertices : {critical.maximum_vertices(), critical.minimum_vertices()})
       for (std::uint32_t v : vertices) {
         ++anchors.critical_points;
