@@ -230,7 +230,7 @@ void bind_descriptor_class(py::module_& m) {
                               {static_cast<py::ssize_t>(d.samples.size()), 3}, {3 * sizeof(double), sizeof(double)}, self);
       }, "(|Q|, 3) float64: the sample positions in sampling order; the first r are the reference points")
       .def_readonly("anchors", &Shape_descriptor::anchors, "the first `anchors` samples are the anchors (§3.2)")
-      .def_readonly("g_max", &Shape_descriptor::g_max, "largest geodesic distance among the samples (mesh units); 0 when the sampling computed none (a spectral distance sampled by fps or anchored_fps)")
+      .def_readonly("g_max", &Shape_descriptor::g_max, "largest geodesic distance among the samples (mesh units); 0 when the sampling computed none (a spectral distance sampled otherwise than by ours)")
       .def_readonly("area", &Shape_descriptor::area, "surface area (mesh units)")
       .def_property_readonly("eigenvalues", [](const py::object& self) {
         const Shape_descriptor& d = self.cast<const Shape_descriptor&>();

@@ -485,9 +485,8 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
   const std::size_t cap = std::min(options.maximum_number_of_samples, graph.number_of_nodes());
   if (cap < 1) throw Parameter_error("maximum_number_of_samples must be at least 1");
   if (options.histogram_bins < 1) throw Parameter_error("histogram_bins must be at least 1");
-  const bool farthest_points =
-      options.sampling_strategy == Sampling_strategy::fps || options.sampling_strategy == Sampling_strategy::anchored_fps;
-  Sample_set set(graph, options.geodesic_fields || !farthest_points);
+  // Only the chi^2 test of `ours` reads the fields while sampling.
+  Sample_set set(graph, options.geodesic_fields || options.sampling_strategy == Sampling_strategy::ours);
   if (options.sampling_strategy == Sampling_strategy::uniform)
     return uniform_samples(graph, cap, options.random_seed, set);
 
@@ -498,7 +497,7 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
     anchor_count = set.size();
   }
   if (set.size() == 0) set.add(default_start(graph));
-  if (farthest_points) return farthest_point_samples(cap, anchor_count, set);
+  if (options.sampling_strategy != Sampling_strategy::ours) return farthest_point_samples(cap, anchor_count, set);
 
   Statistical_sampling sampling(mesh, graph, options, set);
   sampling.run(cap);

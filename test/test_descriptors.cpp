@@ -368,12 +368,12 @@ BOOST_AUTO_TEST_CASE(anchored_fps_is_ours_without_the_chi2_test) {
   BOOST_TEST(std::equal(s.nodes.begin(), s.nodes.end(), ours.nodes.begin()));
 }
 
-BOOST_AUTO_TEST_CASE(farthest_points_without_fields_are_the_same_samples) {
+BOOST_AUTO_TEST_CASE(samplings_without_fields_give_the_same_samples) {
   // Without geodesic fields the Voronoi diagram is updated by searches that stop at each new
   // cell: the same samples, and the same diagram to the bit, as from full fields.
   const Described_shape& shape = synthetic_shape();
   const Esig_graph& graph = shape.analysis.graph;
-  for (Sampling_strategy strategy : {Sampling_strategy::fps, Sampling_strategy::anchored_fps}) {
+  for (Sampling_strategy strategy : {Sampling_strategy::fps, Sampling_strategy::anchored_fps, Sampling_strategy::uniform}) {
     BOOST_TEST_CONTEXT(enumerator_name(strategy)) {
       Sampling_options options = sampling_options(strategy, 200);
       const Shape_samples with = internal::sample_shape(shape.arrays, graph, shape.analysis.anchors, options);

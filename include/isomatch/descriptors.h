@@ -57,8 +57,9 @@ struct Shape_descriptor {
   std::size_t number_of_samples = 0;
   std::size_t anchors = 0;                 ///< how many of the first samples are anchors
   std::size_t critical_points = 0;         ///< extrema of the eigenfunctions before clustering
-  /// Largest geodesic distance among Q (mesh units); 0 for a spectral `distance` sampled by fps or
-  /// anchored_fps, which compute no geodesic distances among Q (Sampling_options::geodesic_fields).
+  /// Largest geodesic distance among Q (mesh units); 0 for a spectral `distance` sampled by fps,
+  /// uniform or anchored_fps, which compute no geodesic distances among Q
+  /// (Sampling_options::geodesic_fields).
   double g_max = 0;
   double area = 0;                         ///< surface area (mesh units)
   /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues, and

@@ -1,11 +1,12 @@
 // Anchor points (paper §3.2) and statistically controlled farthest point sampling (§3.3) on the
-// eSIG, plus the plain farthest-point and uniform samplings of the paper's Table 2.
+// eSIG, the plain farthest-point and uniform samplings of the paper's Table 2, and the default,
+// the anchors followed by plain farthest points (design.md §3.17).
 //
 // All samples are eSIG nodes. The sampling keeps, for every sample, its full geodesic distance
 // field over the graph: the histograms of eq. (4) need the distances between every pair of
 // samples and from every sample to each candidate, and geodesic descriptors (§4.1) need them
-// again. Farthest-point samplings for a spectral descriptor need neither: they keep only the
-// Voronoi diagram (Sampling_options::geodesic_fields).
+// again. The other samplings for a spectral descriptor need neither: they keep only the Voronoi
+// diagram (Sampling_options::geodesic_fields).
 #ifndef ISOMATCH_SAMPLING_H
 #define ISOMATCH_SAMPLING_H
 
@@ -34,10 +35,10 @@ struct Sampling_options {
   std::size_t maximum_number_of_samples = descriptor_defaults::maximum_number_of_samples;
   std::uint64_t random_seed = descriptor_defaults::random_seed;  ///< seed of the uniform strategy
   /// Whether Q's geodesic distances (Shape_samples::fields, distances, g_max) are computed. When
-  /// false, `fps` and `anchored_fps` keep only the Voronoi diagram, each new sample's search
-  /// stopping where it no longer improves the distance to Q (same samples, same diagram); `ours`
-  /// and `uniform` compute the fields anyway (the chi^2 test needs them; uniform, for now).
-  /// describe_shape() sets it for the geodesic `distance` only.
+  /// false, `fps`, `uniform` and `anchored_fps` keep only the Voronoi diagram, each new sample's
+  /// search stopping where it no longer improves the distance to Q (same samples, same diagram);
+  /// `ours` computes the fields anyway (its chi^2 test reads them). describe_shape() sets it for
+  /// the geodesic `distance` only.
   bool geodesic_fields = true;
 };
 
