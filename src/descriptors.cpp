@@ -187,8 +187,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
     descriptor.timings.esig = seconds(start, Clock::now());
   };
   // The anchors' critical points need the vertex links, which need neither of the two.
-  const bool anchored =
-      p.sampling_strategy == Sampling_strategy::ours || p.sampling_strategy == Sampling_strategy::anchored_fps;
+  const bool anchored = starts_from_anchors(p.sampling_strategy);
   Vertex_links links;
   auto compute_links = [&] {
     if (anchored) links = vertex_links(mesh);

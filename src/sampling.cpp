@@ -491,7 +491,7 @@ Shape_samples sample_shape(const Triangle_arrays& mesh, const Esig_graph& graph,
     return uniform_samples(graph, cap, options.random_seed, set);
 
   std::size_t anchor_count = 0;
-  if (options.sampling_strategy == Sampling_strategy::ours || options.sampling_strategy == Sampling_strategy::anchored_fps) {
+  if (starts_from_anchors(options.sampling_strategy)) {
     for (node_index node : anchors.nodes)
       if (set.size() < cap) set.add(node);
     anchor_count = set.size();

@@ -189,8 +189,8 @@ double kernel_signature_distance(const Eigen::MatrixXd& a, const Eigen::MatrixXd
 namespace internal {
 
 /// The geodesic distances among `count` samples of a shape chosen by `strategy` on the eSIG of
-/// an analysis made by describe_shape() (its graph, and its anchors for Sampling_strategy::ours),
-/// with the sampling settings of `parameters`. All three strategies are greedy or
+/// an analysis made by describe_shape() (its graph, and its anchors for the strategies that
+/// start from them), with the sampling settings of `parameters`. All the strategies are greedy or
 /// independent draws, so the distances among the first n < count samples are those of a
 /// sampling of n points: one call serves every sample size up to `count`.
 Eigen::MatrixXd sample_geodesic_distances(const Triangle_arrays& mesh, const Shape_analysis& analysis,

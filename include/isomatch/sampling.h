@@ -42,6 +42,11 @@ struct Sampling_options {
   bool geodesic_fields = true;
 };
 
+/// Whether the strategy starts from the anchors of §3.2 (ours and anchored_fps).
+inline bool starts_from_anchors(Sampling_strategy strategy) {
+  return strategy == Sampling_strategy::ours || strategy == Sampling_strategy::anchored_fps;
+}
+
 /// The anchors of §3.2 after geodesic simplification.
 struct Anchor_points {
   std::vector<node_index> nodes;      ///< the kept anchors (geodesic medians of their clusters)
