@@ -203,7 +203,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
 
   Sampling_options sampling = sampling_options(p);
   // A spectral descriptor reads Q's geodesic distances nowhere (its distances come from the
-  // embedding), so the farthest-point samplings need not compute them.
+  // embedding), so every sampling but the chi^2 test of `ours` can do without them.
   sampling.geodesic_fields = !spectral_distance;
   if (anchored) a.anchors = select_anchors(mesh, links, a.spectrum, a.graph, sampling, critical_point_options(p));
   const Clock::time_point t3 = Clock::now();

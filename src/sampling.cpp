@@ -80,7 +80,7 @@ class Sample_set {
       // distance it improves are the nodes a full field would have improved, to the same bits
       // (every node on the shortest path to an improved node is improved itself).
       if (!m_nodes.empty() && !std::isfinite(m_voronoi.distance[node])) throw Invalid_mesh_error(disconnected_esig);
-      add_voronoi_source(m_graph, node, m_voronoi, &m_changed);
+      add_voronoi_source(m_graph, node, m_voronoi);  // changed() is read by `ours` only, which keeps fields
       m_nodes.push_back(node);
       return;
     }

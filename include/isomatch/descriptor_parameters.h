@@ -42,7 +42,7 @@ enum class Sampling_strategy {
   uniform,
   /// Default. The anchors, then plain farthest points: `ours` without the chi^2 test. At the
   /// paper's threshold the test accepts the first candidate, the farthest node, every time on the
-  /// 42 synthetic and 83 TOSCA shapes, so the two give the same descriptors there, byte for byte
+  /// 42 synthetic and 83 TOSCA shapes, so the two give the same descriptors there, all but g_max
   /// (doc/results.md); without the test no candidate needs its distances to every sample, so with
   /// a spectral `distance` the sampling keeps only the Voronoi diagram, updated by searches that
   /// stop at each new cell's border, instead of |Q| full geodesic fields.
