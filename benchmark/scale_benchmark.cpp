@@ -17,7 +17,7 @@
 // Perturbation (shape k of every packed database, whatever N, so that a smaller database is a
 // prefix of a larger one): source s = k mod n_real, a generator seeded with (seed, k), an
 // amplitude a = jitter * u with u uniform in (0, 1]; every PSSD entry x becomes
-// min(1, x (1 + a e)), every ShapeDNA value y becomes y (1 + a e), e uniform in [-1, 1] drawn
+// min(1, x (1 + a e)), every area-scaled eigenvalue y becomes y (1 + a e), e uniform in [-1, 1] drawn
 // anew for each entry; the Fiedler order of the source is kept, then floor(u F r) random
 // transpositions of neighbouring positions are applied to it (the order of a perturbed shape is
 // not that of its source: this is what the FV prefilter suffers from and BGM does not). Defaults:
@@ -96,7 +96,7 @@ struct Generator {
 struct Perturbed {
   std::string name;
   Descriptor_matrix pssd;
-  Eigen::VectorXd feature, dna;
+  Eigen::VectorXd feature, scaled_eigenvalues;
 };
 
 Perturbed perturbed_copy(const std::vector<Shape_descriptor>& real, std::size_t k, const Options& options) {
@@ -111,8 +111,9 @@ Perturbed perturbed_copy(const std::vector<Shape_descriptor>& real, std::size_t 
   copy.pssd = source.pssd;
   for (Eigen::Index i = 0; i < copy.pssd.size(); ++i)
     copy.pssd.data()[i] = std::min(1.0, copy.pssd.data()[i] * (1.0 + a * (2.0 * generator.uniform() - 1.0)));
-  copy.dna = shape_dna(source);
-  for (Eigen::Index i = 0; i < copy.dna.size(); ++i) copy.dna(i) *= 1.0 + a * (2.0 * generator.uniform() - 1.0);
+  copy.scaled_eigenvalues = area_scaled_eigenvalues(source);
+  for (Eigen::Index i = 0; i < copy.scaled_eigenvalues.size(); ++i)
+    copy.scaled_eigenvalues(i) *= 1.0 + a * (2.0 * generator.uniform() - 1.0);
   std::vector<std::size_t> order = source.fiedler.order;
   const std::size_t r = order.size();
   const auto swaps = static_cast<std::size_t>(u * options.swaps * static_cast<double>(r));
@@ -137,7 +138,7 @@ void write_packed(const std::vector<Shape_descriptor>& real, std::size_t size, c
   Packed_database_writer writer(path, real.front().parameters, real.front().number_of_references(), size);
   for (std::size_t k = 0; k < size; ++k) {
     const Perturbed copy = perturbed_copy(real, k, options);
-    writer.add(copy.name, copy.pssd, copy.feature, copy.dna);
+    writer.add(copy.name, copy.pssd, copy.feature, copy.scaled_eigenvalues);
   }
   writer.finish();
   std::cout << "wrote " << path << ": " << size << " shapes, " << std::fixed << std::setprecision(1)
@@ -228,14 +229,14 @@ struct Recall_table {
 };
 
 /// The prefilter values of a query against the shapes `others` of `real` (other = the index into
-/// real): FV (uint16 scan, as the library's prefilter), ShapeDNA and FV x ShapeDNA (the combined
-/// formula on the FV value).
+/// real): FV (uint16 scan, as the library's prefilter), the Weyl spectrum's distance and FV x
+/// Weyl spectrum (the combined formula on the FV value, the library's prefilter of combined).
 std::map<std::string, std::vector<double>> prefilters_of(const Shape_descriptor& query, const std::vector<double>& fv,
-                                                         const std::vector<double>& dna) {
+                                                         const std::vector<double>& spectrum) {
   std::vector<double> both(fv.size());
   const std::size_t r = query.number_of_references();
-  for (std::size_t k = 0; k < fv.size(); ++k) both[k] = combined_dissimilarity(fv[k], r, dna[k]);
-  return {{"FV", fv}, {"ShapeDNA", dna}, {"FV x ShapeDNA", both}};
+  for (std::size_t k = 0; k < fv.size(); ++k) both[k] = combined_dissimilarity(fv[k], r, spectrum[k]);
+  return {{"FV", fv}, {"Weyl spectrum", spectrum}, {"FV x Weyl spectrum", both}};
 }
 
 /// Part 1: the real shapes, each query against the others.
@@ -252,17 +253,17 @@ void real_shape_recall(const std::vector<Shape_descriptor>& real, const Options&
   for (std::size_t q = 0; q < n; ++q) {
     std::vector<double> scan(n);
     fiedler_scan(real[q].fiedler, features, scan.data());
-    std::vector<double> fv, dna, exact_bgm, exact_combined;
-    const Eigen::VectorXd query_dna = shape_dna(real[q]);
+    std::vector<double> fv, spectrum, exact_bgm, exact_combined;
+    const Eigen::VectorXd query_spectrum = weyl_spectrum(real[q]);
     for (std::size_t k = 0; k < n; ++k) {
       if (k == q) continue;
       const auto qq = static_cast<Eigen::Index>(q), kk = static_cast<Eigen::Index>(k);
       fv.push_back(scan[k]);
-      dna.push_back((shape_dna(real[k]) - query_dna).norm());
+      spectrum.push_back(weyl_spectrum_distance(weyl_spectrum(real[k]), query_spectrum));
       exact_bgm.push_back(bgm(qq, kk));
-      exact_combined.push_back(combined_dissimilarity(bgm(qq, kk), real[q].number_of_references(), dna.back()));
+      exact_combined.push_back(combined_dissimilarity(bgm(qq, kk), real[q].number_of_references(), spectrum.back()));
     }
-    table.add(prefilters_of(real[q], fv, dna), {{"bgm", exact_bgm}, {"combined", exact_combined}}, sweep);
+    table.add(prefilters_of(real[q], fv, spectrum), {{"bgm", exact_bgm}, {"combined", exact_combined}}, sweep);
   }
   table.print("the " + std::to_string(n) + " real shapes, each query against the " + std::to_string(n - 1) + " others");
 }
@@ -367,15 +368,15 @@ void perturbed_recall(const std::vector<Shape_descriptor>& real, std::size_t siz
     exhaustive.exact = true;
     const std::vector<Ranked_shape> truth =
         rank_packed_database(real[q], packed, Matching_method::bipartite, exhaustive, options.ground_truth_jobs);
-    std::vector<double> bgm(size), fv(size), dna(size), combined(size);
+    std::vector<double> bgm(size), fv(size), spectrum(size), combined(size);
     for (const Ranked_shape& shape : truth) bgm[shape.index] = shape.dissimilarity;
     fiedler_scan(real[q].fiedler, rows, fv.data());
-    const Eigen::VectorXd query_dna = shape_dna(real[q]);
+    const Eigen::VectorXd query_spectrum = weyl_spectrum(real[q]);
     for (std::size_t k = 0; k < size; ++k) {
-      dna[k] = (packed.shape_dna(k) - query_dna).norm();
-      combined[k] = combined_dissimilarity(bgm[k], real[q].number_of_references(), dna[k]);
+      spectrum[k] = weyl_spectrum_distance(packed.weyl_spectrum(k), query_spectrum);
+      combined[k] = combined_dissimilarity(bgm[k], real[q].number_of_references(), spectrum[k]);
     }
-    table.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
+    table.add(prefilters_of(real[q], fv, spectrum), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
     Search_options search;
     search.candidates = options.candidates;
     const std::vector<Ranked_shape> fast = rank_packed_database(real[q], packed, Matching_method::bipartite, search);
@@ -384,8 +385,8 @@ void perturbed_recall(const std::vector<Shape_descriptor>& real, std::size_t siz
     if (found != two_stage_top(fv, bgm, options.candidates))
       throw Error("the library's two-stage search and the benchmark's disagree on " + real[q].name);
     for (std::size_t k = q; k < size; k += real.size())
-      fv[k] = dna[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();
-    others.add(prefilters_of(real[q], fv, dna), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
+      fv[k] = spectrum[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();
+    others.add(prefilters_of(real[q], fv, spectrum), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
   }
   table.print(std::to_string(size) + " perturbed shapes, the real shapes as queries (ground truth: exhaustive BGM, " +
               std::to_string(options.ground_truth_jobs) + " threads, " + std::to_string(seconds_since(start)) + " s)");

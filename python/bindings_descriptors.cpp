@@ -278,8 +278,9 @@ void bind_descriptor_functions(py::module_& m) {
       "The dissimilarity of two descriptors made with equal parameters: 'bgm' (bipartite matching of the\n"
       "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'sorted' (L1 of the PSSD columns,\n"
       "each sorted: a lower bound of bgm, as fast as fv), 'shapedna' (the area-scaled\n"
-      "eigenvalues 2..11, Euclidean) or 'combined' (geometric mean of bgm per reference point and\n"
-      "shapedna) (isomatch::dissimilarity).\n"
+      "eigenvalues 2..11, Euclidean) or 'combined' (geometric mean of bgm per reference point and the\n"
+      "Euclidean distance of the Weyl-normalized eigenvalues lambda_{j+1} area / (4 pi j), j = 1..20)\n"
+      "(isomatch::dissimilarity).\n"
       "Raises InputError if their parameters differ, ParameterError for another method.");
 
   m.def("correspondence", [](const Descriptor_pointer& a, const Descriptor_pointer& b) {
@@ -324,7 +325,7 @@ void add_database_queries(py::class_<Descriptor_database>& database) {
       "parameters), as (name, dissimilarity) pairs, best first (isomatch::rank_database; `isomatch query`).\n"
       "threads = 0 uses every core; the result does not depend on it.\n"
       "bgm and combined search in two stages unless exact=True: the `candidates` shapes nearest by FV\n"
-      "(for combined, FV and ShapeDNA combined) ranked by their exact dissimilarity; the values are exact,\n"
+      "(for combined, FV and the Weyl spectrum combined) ranked by their exact dissimilarity; the values are exact,\n"
       "the set of shapes ranked is the prefilter's (`isomatch query --candidates K`, `--exact`). fv and\n"
       "shapedna always rank every shape. candidates >= len(database) gives the exhaustive ranking.")
       .def("distances", [](const Descriptor_database& d, const std::string& method, unsigned threads) {

@@ -388,15 +388,36 @@ Matching_method parse_matching_method(const std::string& name) {
   throw Parameter_error("unknown matching method '" + name + "' (expected bgm, fv, sorted, shapedna or combined)");
 }
 
-Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor) {
-  if (descriptor.eigenvalues.size() < static_cast<std::size_t>(stored_eigenvalues))
-    throw Input_error("shape " + quoted_name(descriptor) + " stores " + std::to_string(descriptor.eigenvalues.size()) +
+Eigen::VectorXd area_scaled_eigenvalues(const Shape_descriptor& descriptor) {
+  const std::size_t stored = descriptor.eigenvalues.size();
+  if (stored < static_cast<std::size_t>(stored_eigenvalues))
+    throw Input_error("shape " + quoted_name(descriptor) + " stores " + std::to_string(stored) +
                       " eigenvalues, ShapeDNA needs " + std::to_string(stored_eigenvalues) +
                       " (a mesh of fewer vertices, or a descriptor of an older isomatch: describe it again)");
-  Eigen::VectorXd dna(stored_eigenvalues - 1);
-  for (Eigen::Index i = 0; i < dna.size(); ++i)
-    dna(i) = descriptor.eigenvalues[static_cast<std::size_t>(i) + 1] * descriptor.area;
-  return dna;
+  Eigen::VectorXd scaled(std::min<std::size_t>(stored, weyl_spectrum_eigenvalues) - 1);
+  for (Eigen::Index i = 0; i < scaled.size(); ++i)
+    scaled(i) = descriptor.eigenvalues[static_cast<std::size_t>(i) + 1] * descriptor.area;
+  return scaled;
+}
+
+Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor) {
+  return area_scaled_eigenvalues(descriptor).head(stored_eigenvalues - 1);
+}
+
+Eigen::VectorXd weyl_spectrum(const Eigen::VectorXd& scaled) {
+  constexpr double four_pi = 4 * 3.14159265358979323846;
+  Eigen::VectorXd normalized(scaled.size());
+  for (Eigen::Index i = 0; i < scaled.size(); ++i) normalized(i) = scaled(i) / (four_pi * static_cast<double>(i + 1));
+  return normalized;
+}
+
+Eigen::VectorXd weyl_spectrum(const Shape_descriptor& descriptor) {
+  return weyl_spectrum(area_scaled_eigenvalues(descriptor));
+}
+
+double weyl_spectrum_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const Eigen::Index m = std::min(a.size(), b.size());
+  return (a.head(m) - b.head(m)).norm();
 }
 
 Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
@@ -410,8 +431,8 @@ Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, c
   return matching;
 }
 
-double combined_dissimilarity(double bipartite, std::size_t references, double shape_dna) {
-  return std::sqrt(bipartite / static_cast<double>(references) * shape_dna);
+double combined_dissimilarity(double bipartite, std::size_t references, double spectrum) {
+  return std::sqrt(bipartite / static_cast<double>(references) * spectrum);
 }
 
 double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Matching_method method) {
@@ -423,7 +444,7 @@ double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Match
     case Matching_method::combined:
       return combined_dissimilarity(bipartite_matching_dissimilarity(a, b).dissimilarity,
                                     std::max(a.number_of_references(), b.number_of_references()),
-                                    (shape_dna(a) - shape_dna(b)).norm());
+                                    weyl_spectrum_distance(weyl_spectrum(a), weyl_spectrum(b)));
     case Matching_method::fiedler: break;
   }
   const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
@@ -550,10 +571,10 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
     prefilter[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
   });
   if (method == Matching_method::combined) {
-    const Eigen::VectorXd query_dna = shape_dna(query);
+    const Eigen::VectorXd query_spectrum = weyl_spectrum(query);
     for (std::size_t k = 0; k < database.size(); ++k)
-      prefilter[k] = combined_dissimilarity(
-          prefilter[k], std::max(rq, database[k].number_of_references()), (shape_dna(database[k]) - query_dna).norm());
+      prefilter[k] = combined_dissimilarity(prefilter[k], std::max(rq, database[k].number_of_references()),
+                                            weyl_spectrum_distance(weyl_spectrum(database[k]), query_spectrum));
   }
 
   // Stage 2, the exact stage on the candidates, ranked as the exhaustive scan ranks.

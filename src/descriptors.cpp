@@ -115,6 +115,11 @@ Sampling_options sampling_options(const Descriptor_parameters& p) {
   return sampling;
 }
 
+int eigenvalues_stored(const Descriptor_parameters& p) {
+  return std::max({p.number_of_eigenfunctions, stored_eigenvalues,
+                   p.distance != Descriptor_distance::geodesic ? p.distance_eigenfunctions : 0});
+}
+
 namespace internal {
 
 namespace {
@@ -169,8 +174,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   // a spectral distance takes distance_eigenfunctions.
   const bool spectral_distance = p.distance != Descriptor_distance::geodesic;
   spectrum.number_of_eigenfunctions =
-      std::min<int>(std::max({p.number_of_eigenfunctions, stored_eigenvalues, spectral_distance ? p.distance_eigenfunctions : 0}),
-                    static_cast<int>(mesh.number_of_vertices()));
+      std::min<int>(eigenvalues_stored(p), static_cast<int>(mesh.number_of_vertices()));
   const Esig_options esig = esig_options(p);
   // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in

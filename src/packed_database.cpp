@@ -27,7 +27,10 @@ namespace {
 constexpr char magic[8] = {'I', 'S', 'O', 'M', 'P', 'A', 'C', 'K'};
 constexpr std::size_t header_bytes = 256;
 constexpr std::size_t alignment = 64;
-constexpr std::size_t dna_length = static_cast<std::size_t>(stored_eigenvalues) - 1;
+/// Lengths of the spectrum section a file may have: ShapeDNA's 10 values (format 1 had exactly
+/// those) up to the 20 of weyl_spectrum().
+constexpr std::size_t shortest_spectrum = static_cast<std::size_t>(stored_eigenvalues) - 1;
+constexpr std::size_t longest_spectrum = static_cast<std::size_t>(weyl_spectrum_eigenvalues) - 1;
 constexpr double fixed_point_scale = 65535.;
 
 // Byte offsets of the header fields.
@@ -38,11 +41,11 @@ enum Header_field : std::size_t {
   field_references = 24,       // u32
   field_block_size = 28,       // u32
   field_stride = 32,           // u32
-  field_dna_length = 36,       // u32
+  field_spectrum_length = 36,  // u32
   field_parameters = 40,       // u64 offset, u64 bytes
   field_fiedler_rows = 56,     // u64 offset
   field_fiedler_sums = 64,     // u64 offset
-  field_shape_dna = 72,        // u64 offset
+  field_spectrum = 72,         // u64 offset
   field_pssd = 80,             // u64 offset
   field_name_offsets = 88,     // u64 offset
   field_names = 96,            // u64 offset, u64 bytes
@@ -56,18 +59,20 @@ std::size_t round_up(std::size_t n, std::size_t multiple) { return (n + multiple
 /// Offsets of the sections of a file of `count` shapes (names excluded: their size is known at
 /// the end only).
 struct Layout {
-  std::size_t count = 0, references = 0, block_size = 0, stride = 0;
+  std::size_t count = 0, references = 0, block_size = 0, stride = 0, spectrum_length = 0;
   std::size_t parameters = 0, parameters_bytes = 0;
-  std::size_t fiedler_rows = 0, fiedler_sums = 0, shape_dna = 0, pssd = 0, name_offsets = 0, names = 0;
+  std::size_t fiedler_rows = 0, fiedler_sums = 0, spectrum = 0, pssd = 0, name_offsets = 0, names = 0;
 
   Layout() = default;
-  Layout(std::size_t count_, std::size_t references_, std::size_t block_size_, std::size_t parameters_bytes_)
+  Layout(std::size_t count_, std::size_t references_, std::size_t block_size_, std::size_t spectrum_length_,
+         std::size_t parameters_bytes_)
       : count(count_), references(references_), block_size(block_size_),
-        stride(round_up(references_ * block_size_, 32)), parameters(header_bytes), parameters_bytes(parameters_bytes_) {
+        stride(round_up(references_ * block_size_, 32)), spectrum_length(spectrum_length_), parameters(header_bytes),
+        parameters_bytes(parameters_bytes_) {
     fiedler_rows = round_up(parameters + parameters_bytes, alignment);
     fiedler_sums = round_up(fiedler_rows + count * stride * sizeof(std::uint16_t), alignment);
-    shape_dna = round_up(fiedler_sums + count * sizeof(std::uint64_t), alignment);
-    pssd = round_up(shape_dna + count * dna_length * sizeof(double), alignment);
+    spectrum = round_up(fiedler_sums + count * sizeof(std::uint64_t), alignment);
+    pssd = round_up(spectrum + count * spectrum_length * sizeof(double), alignment);
     name_offsets = round_up(pssd + count * references * block_size * sizeof(std::uint32_t), alignment);
     names = round_up(name_offsets + (count + 1) * sizeof(std::uint64_t), alignment);
   }
@@ -156,7 +161,7 @@ struct Packed_database_writer::State {
   int file = -1;
   std::size_t added = 0;
   std::vector<std::uint64_t> sums;
-  std::vector<double> dna;
+  std::vector<double> spectrum;
   std::vector<std::uint64_t> name_offsets{0};
   std::string names;
   std::vector<std::uint16_t> row;
@@ -173,12 +178,16 @@ Packed_database_writer::Packed_database_writer(const std::string& path, const De
   s.path = path;
   s.parameters = parameters;
   s.parameters_text = parameters.to_string();
-  s.layout = Layout(count, references, static_cast<std::size_t>(parameters.histogram_bins) + 4, s.parameters_text.size());
+  // Every descriptor with these parameters stores the same eigenvalues (area_scaled_eigenvalues()).
+  const std::size_t spectrum_length =
+      static_cast<std::size_t>(std::min(eigenvalues_stored(parameters), weyl_spectrum_eigenvalues)) - 1;
+  s.layout = Layout(count, references, static_cast<std::size_t>(parameters.histogram_bins) + 4, spectrum_length,
+                    s.parameters_text.size());
   s.temporary = path + ".tmp." + std::to_string(::getpid());
   s.file = ::open(s.temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (s.file < 0) throw Input_error(path + ": cannot create the file (is its folder writable?)");
   s.sums.reserve(count);
-  s.dna.reserve(count * dna_length);
+  s.spectrum.reserve(count * spectrum_length);
   s.name_offsets.reserve(count + 1);
   s.row.resize(s.layout.stride);
   s.pssd.resize(references * s.layout.block_size);
@@ -196,11 +205,11 @@ void Packed_database_writer::add(const Shape_descriptor& descriptor) {
     throw Parameter_error(m_state->path + ": the descriptor of '" + descriptor.name + "' was made with\n  " +
                           descriptor.parameters.to_string() + "\nbut the packed database holds descriptors made with\n  " +
                           m_state->parameters_text);
-  add(descriptor.name, descriptor.pssd, descriptor.fiedler.feature, isomatch::shape_dna(descriptor));
+  add(descriptor.name, descriptor.pssd, descriptor.fiedler.feature, area_scaled_eigenvalues(descriptor));
 }
 
 void Packed_database_writer::add(const std::string& name, const Descriptor_matrix& pssd, const Eigen::VectorXd& feature,
-                                 const Eigen::VectorXd& shape_dna) {
+                                 const Eigen::VectorXd& scaled_eigenvalues) {
   State& s = *m_state;
   const Layout& layout = s.layout;
   const std::string what = s.path + ": shape '" + name + "'";
@@ -210,12 +219,12 @@ void Packed_database_writer::add(const std::string& name, const Descriptor_matri
   if (static_cast<std::size_t>(pssd.rows()) != layout.references ||
       static_cast<std::size_t>(pssd.cols()) != layout.block_size ||
       static_cast<std::size_t>(feature.size()) != layout.references * layout.block_size ||
-      static_cast<std::size_t>(shape_dna.size()) != dna_length)
+      static_cast<std::size_t>(scaled_eigenvalues.size()) != layout.spectrum_length)
     throw Parameter_error(what + ": " + std::to_string(pssd.rows()) + " x " + std::to_string(pssd.cols()) +
                           " PSSDs, a feature of " + std::to_string(feature.size()) + " values and " +
-                          std::to_string(shape_dna.size()) + " ShapeDNA values; the database holds " +
+                          std::to_string(scaled_eigenvalues.size()) + " eigenvalues; the database holds " +
                           std::to_string(layout.references) + " x " + std::to_string(layout.block_size) +
-                          " PSSDs and " + std::to_string(dna_length) + " ShapeDNA values");
+                          " PSSDs and " + std::to_string(layout.spectrum_length) + " eigenvalues");
   std::uint64_t sum = 0;
   for (std::size_t k = 0; k < layout.references * layout.block_size; ++k) {
     s.row[k] = fixed_point(feature(static_cast<Eigen::Index>(k)), what);
@@ -227,8 +236,8 @@ void Packed_database_writer::add(const std::string& name, const Descriptor_matri
     if (!(value >= 0. && value <= 1.)) throw Parameter_error(what + ": a PSSD entry outside [0, 1]");
     s.pssd[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(std::nearbyint(value / internal::descriptor_quantum));
   }
-  for (Eigen::Index k = 0; k < shape_dna.size(); ++k)
-    if (!std::isfinite(shape_dna(k))) throw Parameter_error(what + ": a ShapeDNA value is NaN or infinite");
+  for (Eigen::Index k = 0; k < scaled_eigenvalues.size(); ++k)
+    if (!std::isfinite(scaled_eigenvalues(k))) throw Parameter_error(what + ": an eigenvalue is NaN or infinite");
 
   const std::size_t k = s.added;
   write_at(s.file, s.path, s.row.data(), layout.stride * sizeof(std::uint16_t),
@@ -236,7 +245,7 @@ void Packed_database_writer::add(const std::string& name, const Descriptor_matri
   write_at(s.file, s.path, s.pssd.data(), s.pssd.size() * sizeof(std::uint32_t),
            layout.pssd + k * s.pssd.size() * sizeof(std::uint32_t));
   s.sums.push_back(sum);
-  s.dna.insert(s.dna.end(), shape_dna.data(), shape_dna.data() + shape_dna.size());
+  s.spectrum.insert(s.spectrum.end(), scaled_eigenvalues.data(), scaled_eigenvalues.data() + scaled_eigenvalues.size());
   s.names += name;
   s.name_offsets.push_back(s.names.size());
   ++s.added;
@@ -252,7 +261,7 @@ void Packed_database_writer::finish() {
   const std::size_t file_bytes = layout.file_bytes(s.names.size());
   write_at(s.file, s.path, s.parameters_text.data(), s.parameters_text.size(), layout.parameters);
   write_at(s.file, s.path, s.sums.data(), s.sums.size() * sizeof(std::uint64_t), layout.fiedler_sums);
-  write_at(s.file, s.path, s.dna.data(), s.dna.size() * sizeof(double), layout.shape_dna);
+  write_at(s.file, s.path, s.spectrum.data(), s.spectrum.size() * sizeof(double), layout.spectrum);
   write_at(s.file, s.path, s.name_offsets.data(), s.name_offsets.size() * sizeof(std::uint64_t), layout.name_offsets);
   write_at(s.file, s.path, s.names.data(), s.names.size(), layout.names);
   if (::ftruncate(s.file, static_cast<off_t>(file_bytes)) != 0) throw Input_error(s.path + ": writing failed (disk full?)");
@@ -277,12 +286,12 @@ void Packed_database_writer::finish() {
   put<std::uint32_t>(header, field_references, static_cast<std::uint32_t>(layout.references));
   put<std::uint32_t>(header, field_block_size, static_cast<std::uint32_t>(layout.block_size));
   put<std::uint32_t>(header, field_stride, static_cast<std::uint32_t>(layout.stride));
-  put<std::uint32_t>(header, field_dna_length, static_cast<std::uint32_t>(dna_length));
+  put<std::uint32_t>(header, field_spectrum_length, static_cast<std::uint32_t>(layout.spectrum_length));
   put<std::uint64_t>(header, field_parameters, layout.parameters);
   put<std::uint64_t>(header, field_parameters + 8, layout.parameters_bytes);
   put<std::uint64_t>(header, field_fiedler_rows, layout.fiedler_rows);
   put<std::uint64_t>(header, field_fiedler_sums, layout.fiedler_sums);
-  put<std::uint64_t>(header, field_shape_dna, layout.shape_dna);
+  put<std::uint64_t>(header, field_spectrum, layout.spectrum);
   put<std::uint64_t>(header, field_pssd, layout.pssd);
   put<std::uint64_t>(header, field_name_offsets, layout.name_offsets);
   put<std::uint64_t>(header, field_names, layout.names);
@@ -350,26 +359,29 @@ Packed_database Packed_database::open(const std::string& path) {
   if (std::memcmp(h, magic, sizeof magic) != 0) throw Input_error(path + ": not a packed database (no ISOMPACK magic)");
   if (get<std::uint32_t>(h, field_header_crc) != header_crc(h))
     throw Input_error(path + ": corrupted packed database (header checksum mismatch)");
-  if (get<std::uint32_t>(h, field_version) != format_version)
-    throw Input_error(path + ": packed database format " + std::to_string(get<std::uint32_t>(h, field_version)) +
-                      ", this isomatch reads format " + std::to_string(format_version));
+  const std::uint32_t version = get<std::uint32_t>(h, field_version);
+  if (version != 1 && version != format_version)
+    throw Input_error(path + ": packed database format " + std::to_string(version) + ", this isomatch reads formats 1 and " +
+                      std::to_string(format_version));
   const std::size_t count = get<std::uint64_t>(h, field_count);
   const std::size_t references = get<std::uint32_t>(h, field_references);
   const std::size_t block_size = get<std::uint32_t>(h, field_block_size);
   const std::size_t parameters_bytes = get<std::uint64_t>(h, field_parameters + 8);
   const std::size_t names_bytes = get<std::uint64_t>(h, field_names + 8);
-  // Bounds first, so that the layout's arithmetic cannot overflow.
+  const std::size_t spectrum_length = get<std::uint32_t>(h, field_spectrum_length);
+  // Bounds first, so that the layout's arithmetic cannot overflow. Format 1 held ShapeDNA's 10
+  // values only, in the same place.
   if (count == 0 || count > (std::size_t(1) << 40) || references == 0 || references > 100000 || block_size == 0 ||
       block_size > 100000 || parameters_bytes > 100000 || names_bytes > bytes ||
-      get<std::uint32_t>(h, field_header_bytes) != header_bytes ||
-      get<std::uint32_t>(h, field_dna_length) != dna_length)
+      get<std::uint32_t>(h, field_header_bytes) != header_bytes || spectrum_length < shortest_spectrum ||
+      spectrum_length > (version == 1 ? shortest_spectrum : longest_spectrum))
     throw Input_error(path + ": corrupted packed database (impossible sizes in the header)");
-  const Layout layout(count, references, block_size, parameters_bytes);
+  const Layout layout(count, references, block_size, spectrum_length, parameters_bytes);
   if (get<std::uint32_t>(h, field_stride) != layout.stride ||
       get<std::uint64_t>(h, field_parameters) != layout.parameters ||
       get<std::uint64_t>(h, field_fiedler_rows) != layout.fiedler_rows ||
       get<std::uint64_t>(h, field_fiedler_sums) != layout.fiedler_sums ||
-      get<std::uint64_t>(h, field_shape_dna) != layout.shape_dna || get<std::uint64_t>(h, field_pssd) != layout.pssd ||
+      get<std::uint64_t>(h, field_spectrum) != layout.spectrum || get<std::uint64_t>(h, field_pssd) != layout.pssd ||
       get<std::uint64_t>(h, field_name_offsets) != layout.name_offsets ||
       get<std::uint64_t>(h, field_names) != layout.names)
     throw Input_error(path + ": corrupted packed database (section offsets do not follow from the sizes)");
@@ -424,9 +436,18 @@ Descriptor_matrix Packed_database::pssd(std::size_t k) const {
   return result;
 }
 
+Eigen::VectorXd Packed_database::area_scaled_eigenvalues(std::size_t k) const {
+  const Layout& layout = m_state->layout;
+  const auto* stored = reinterpret_cast<const double*>(m_state->map + layout.spectrum) + k * layout.spectrum_length;
+  return Eigen::Map<const Eigen::VectorXd>(stored, static_cast<Eigen::Index>(layout.spectrum_length));
+}
+
 Eigen::VectorXd Packed_database::shape_dna(std::size_t k) const {
-  const auto* stored = reinterpret_cast<const double*>(m_state->map + m_state->layout.shape_dna) + k * dna_length;
-  return Eigen::Map<const Eigen::VectorXd>(stored, static_cast<Eigen::Index>(dna_length));
+  return area_scaled_eigenvalues(k).head(stored_eigenvalues - 1);
+}
+
+Eigen::VectorXd Packed_database::weyl_spectrum(std::size_t k) const {
+  return isomatch::weyl_spectrum(area_scaled_eigenvalues(k));
 }
 
 Fiedler_rows_view Packed_database::fiedler_rows() const {
@@ -455,13 +476,16 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
                       std::to_string(r));
   const std::size_t n = database.size();
   const bool two_stage = is_two_stage_search(method, search, n);
-  const bool needs_dna = method == Matching_method::shape_dna || method == Matching_method::combined;
-  const Eigen::VectorXd query_dna = needs_dna ? shape_dna(query) : Eigen::VectorXd();
+  const Eigen::VectorXd query_dna =
+      method == Matching_method::shape_dna ? shape_dna(query) : Eigen::VectorXd();
+  const Eigen::VectorXd query_spectrum =
+      method == Matching_method::combined ? weyl_spectrum(query) : Eigen::VectorXd();
   auto dna_distance = [&](std::size_t k) { return (database.shape_dna(k) - query_dna).norm(); };
+  auto spectrum_distance = [&](std::size_t k) { return weyl_spectrum_distance(database.weyl_spectrum(k), query_spectrum); };
   const Descriptor_matrix query_pssd = quantized_pssd(query.pssd);
   auto exact = [&](std::size_t k) {
     const double bgm = bipartite_matching_dissimilarity(query_pssd, database.pssd(k)).dissimilarity;
-    return method == Matching_method::bipartite ? bgm : combined_dissimilarity(bgm, r, dna_distance(k));
+    return method == Matching_method::bipartite ? bgm : combined_dissimilarity(bgm, r, spectrum_distance(k));
   };
 
   const auto start = std::chrono::steady_clock::now();
@@ -470,7 +494,7 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
   if (method == Matching_method::fiedler || two_stage) {
     fiedler_scan(query.fiedler, database.fiedler_rows(), values.data(), threads);
     if (method == Matching_method::combined)
-      for (std::size_t k = 0; k < n; ++k) values[k] = combined_dissimilarity(values[k], r, dna_distance(k));
+      for (std::size_t k = 0; k < n; ++k) values[k] = combined_dissimilarity(values[k], r, spectrum_distance(k));
   } else if (method == Matching_method::shape_dna) {
     for (std::size_t k = 0; k < n; ++k) values[k] = dna_distance(k);
   }

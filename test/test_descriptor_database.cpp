@@ -364,18 +364,56 @@ BOOST_AUTO_TEST_CASE(shape_dna_of_the_sphere_is_its_analytic_spectrum) {
   BOOST_TEST((shape_dna(shapes()[1]) - dna).norm() <= 1e-9 * dna.norm());
 }
 
+BOOST_AUTO_TEST_CASE(weyl_spectrum_of_the_sphere_is_its_analytic_spectrum_over_the_index) {
+  // lambda_{j+1} x area = 4 pi l (l + 1) on the unit sphere (l = 1 for j = 1..3, 2 for 4..8, 3 for
+  // 9..15, 4 for 16..20), so entry j - 1 of the Weyl spectrum is l (l + 1) / j: about 1 (0.67 to
+  // 2), as Weyl's law says, where ShapeDNA's values grow from 25 to 250. The FEM eigenvalues of the
+  // 642-vertex icosphere lie above the exact ones, by at most 3% up to l = 4.
+  const Shape_descriptor& sphere = shapes()[0];
+  BOOST_REQUIRE(sphere.eigenvalues.size() == static_cast<std::size_t>(weyl_spectrum_eigenvalues));
+  const Eigen::VectorXd scaled = area_scaled_eigenvalues(sphere);
+  const Eigen::VectorXd weyl = weyl_spectrum(sphere);
+  BOOST_REQUIRE(scaled.size() == 20);
+  BOOST_REQUIRE(weyl.size() == 20);
+  BOOST_TEST((scaled.head(10) == shape_dna(sphere)));  // to the bit
+  for (Eigen::Index i = 0; i < 20; ++i) {
+    const int j = static_cast<int>(i) + 1;
+    const int l = j <= 3 ? 1 : j <= 8 ? 2 : j <= 15 ? 3 : 4;
+    const double exact = l * (l + 1) / static_cast<double>(j);
+    BOOST_TEST(weyl(i) >= exact);
+    BOOST_TEST(weyl(i) <= exact * 1.03);
+    BOOST_TEST(weyl(i) == scaled(i) / (4 * std::acos(-1.0) * j), boost::test_tools::tolerance(1e-15));
+  }
+  // Scale invariance: the sphere scaled by 2 has the same Weyl spectrum.
+  BOOST_TEST((weyl_spectrum(shapes()[1]) - weyl).norm() <= 1e-9 * weyl.norm());
+
+  // A descriptor storing stored_eigenvalues only (the geodesic distance's) has 10 entries, and two
+  // spectra are compared over the entries both have.
+  Shape_descriptor eleven = shapes()[2];
+  eleven.eigenvalues.resize(stored_eigenvalues);
+  const Eigen::VectorXd short_weyl = weyl_spectrum(eleven);
+  BOOST_REQUIRE(short_weyl.size() == 10);
+  BOOST_TEST((short_weyl == weyl_spectrum(shapes()[2]).head(10)));
+  BOOST_TEST(weyl_spectrum_distance(weyl, short_weyl) == (weyl.head(10) - short_weyl).norm());
+  BOOST_TEST(weyl_spectrum_distance(short_weyl, weyl) == weyl_spectrum_distance(weyl, short_weyl));
+}
+
 BOOST_AUTO_TEST_CASE(shape_dna_and_combined_dissimilarities) {
   const auto& d = shapes();
+  const double four_pi = 4 * std::acos(-1.0);
   for (std::size_t i = 0; i < d.size(); ++i)
     for (std::size_t j = 0; j < d.size(); ++j) {
-      double by_hand = 0;
-      for (std::size_t k = 1; k < 11; ++k)
-        by_hand += std::pow(d[i].eigenvalues[k] * d[i].area - d[j].eigenvalues[k] * d[j].area, 2);
+      double dna_by_hand = 0, weyl_by_hand = 0;
+      for (std::size_t k = 1; k < 21; ++k) {
+        const double difference = d[i].eigenvalues[k] * d[i].area - d[j].eigenvalues[k] * d[j].area;
+        if (k < 11) dna_by_hand += difference * difference;
+        weyl_by_hand += std::pow(difference / (four_pi * static_cast<double>(k)), 2);
+      }
       const double dna = dissimilarity(d[i], d[j], Matching_method::shape_dna);
-      BOOST_TEST(dna == std::sqrt(by_hand), boost::test_tools::tolerance(1e-12));
+      BOOST_TEST(dna == std::sqrt(dna_by_hand), boost::test_tools::tolerance(1e-12));
       const double bgm = dissimilarity(d[i], d[j], Matching_method::bipartite);
       const double r = static_cast<double>(d[i].number_of_references());
-      BOOST_TEST(dissimilarity(d[i], d[j], Matching_method::combined) == std::sqrt(bgm / r * dna),
+      BOOST_TEST(dissimilarity(d[i], d[j], Matching_method::combined) == std::sqrt(bgm / r * std::sqrt(weyl_by_hand)),
                  boost::test_tools::tolerance(1e-12));
     }
   // Neither term has a unit: scaling one scales the value, never the ranking.

@@ -11,8 +11,11 @@
 #include <isomatch/packed_database.h>
 #include <isomatch/shape_generators.h>
 
+#include <boost/crc.hpp>
+
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -142,14 +145,15 @@ BOOST_AUTO_TEST_CASE(the_exact_stage_gives_exact_dissimilarities_of_the_prefilte
   const auto& d = shapes();
   for (Matching_method method : {Matching_method::bipartite, Matching_method::combined})
     for (std::size_t q = 0; q < d.size(); ++q) {
-      // The prefilter, computed here independently: uint16 FV (and ShapeDNA for combined).
+      // The prefilter, computed here independently: uint16 FV (and the Weyl spectrum for combined).
       Fiedler_database features(d[q].fiedler.feature.size(), d[q].fiedler.block_size, Feature_storage::uint16);
       for (const Shape_descriptor& s : d) features.push_back(s.fiedler);
       std::vector<double> prefilter(d.size());
       fiedler_scan(d[q].fiedler, features, prefilter.data());
       if (method == Matching_method::combined)
         for (std::size_t k = 0; k < d.size(); ++k)
-          prefilter[k] = combined_dissimilarity(prefilter[k], 20, (shape_dna(d[k]) - shape_dna(d[q])).norm());
+          prefilter[k] = combined_dissimilarity(prefilter[k], 20,
+                                                weyl_spectrum_distance(weyl_spectrum(d[k]), weyl_spectrum(d[q])));
       for (std::size_t candidates = 1; candidates < d.size(); ++candidates) {
         BOOST_TEST(is_two_stage_search(method, two_stage(candidates), d.size()));
         const std::vector<Ranked_shape> ranking = rank_database(d[q], d, method, two_stage(candidates), 1);
@@ -220,6 +224,9 @@ BOOST_AUTO_TEST_CASE(packed_database_round_trips) {
     BOOST_TEST(packed.name(k) == d[k].name);
     BOOST_TEST((packed.pssd(k) == quantized_pssd(d[k].pssd)));
     BOOST_TEST((packed.shape_dna(k) == shape_dna(d[k])));
+    BOOST_TEST(packed.area_scaled_eigenvalues(k).size() == 20);  // the default descriptors' 21 eigenvalues
+    BOOST_TEST((packed.area_scaled_eigenvalues(k) == area_scaled_eigenvalues(d[k])));
+    BOOST_TEST((packed.weyl_spectrum(k) == weyl_spectrum(d[k])));
     features.push_back(d[k].fiedler);
   }
   // The mapped rows are those of an in-memory uint16 database: the same scan, to the bit.
@@ -288,6 +295,55 @@ BOOST_AUTO_TEST_CASE(a_damaged_or_truncated_packed_database_is_refused_naming_th
   const std::string message = input_error_of([&] { opened.verify(); });
   BOOST_TEST(message.find(damaged) == 0u);
   BOOST_TEST(message.find("data checksum") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(a_format_1_file_is_read_and_its_ten_eigenvalues_serve_combined) {
+  // Format 1 differed only in holding ShapeDNA's 10 values whatever the settings. Descriptors
+  // that store 11 eigenvalues (those of the geodesic distance) give a format 2 file with a section
+  // of 10; with its version set to 1 (and the header's CRC-32 recomputed) it is a format 1 file.
+  std::vector<Shape_descriptor> d = shapes();
+  for (Shape_descriptor& s : d) {
+    s.parameters.distance = Descriptor_distance::geodesic;
+    s.eigenvalues.resize(stored_eigenvalues);
+  }
+  const std::string folder = temporary_folder("format_1");
+  std::string bytes = read_bytes(write_packed(folder + "/v2.isop", d));
+  auto with_header = [&](std::uint32_t version, std::uint32_t spectrum_length) {
+    std::string file = bytes;
+    std::memcpy(&file[8], &version, 4);
+    std::memcpy(&file[36], &spectrum_length, 4);
+    boost::crc_32_type crc;
+    crc.process_bytes(file.data(), 252);
+    const std::uint32_t checksum = crc.checksum();
+    std::memcpy(&file[252], &checksum, 4);
+    const std::string path = folder + "/v" + std::to_string(version) + "_" + std::to_string(spectrum_length) + ".isop";
+    std::ofstream(path, std::ios::binary) << file;
+    return path;
+  };
+  const Packed_database old = Packed_database::open(with_header(1, 10));
+  old.verify();
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    BOOST_TEST((old.shape_dna(k) == shape_dna(d[k])));
+    BOOST_TEST((old.weyl_spectrum(k) == weyl_spectrum(d[k])));
+    BOOST_TEST(old.weyl_spectrum(k).size() == 10);
+  }
+  for (std::size_t q = 0; q < d.size(); ++q)
+    require_equal(rank_packed_database(d[q], old, Matching_method::combined, exhaustive()),
+                  rank_database(d[q], d, Matching_method::combined, 1));
+  // Format 1 never had more than 10; no format has fewer, or more than 20; format 3 is unknown.
+  for (const auto& [version, length] : {std::pair<std::uint32_t, std::uint32_t>{1, 11}, {2, 9}, {2, 21}}) {
+    const std::string path = with_header(version, length);
+    BOOST_TEST(input_error_of([&] { Packed_database::open(path); }).find("impossible sizes") != std::string::npos);
+  }
+  const std::string future = with_header(3, 10);
+  BOOST_TEST(input_error_of([&] { Packed_database::open(future); }).find("format 3") != std::string::npos);
+
+  // A shape that stores fewer eigenvalues than the writer's settings give is refused by name.
+  Packed_database_writer writer(folder + "/short.isop", shapes()[0].parameters, 20, 1);
+  Shape_descriptor short_spectrum = shapes()[0];
+  short_spectrum.eigenvalues.resize(stored_eigenvalues);
+  BOOST_CHECK_EXCEPTION(writer.add(short_spectrum), Parameter_error,
+                        [](const Parameter_error& e) { return std::string(e.what()).find("shape 'sphere'") != std::string::npos; });
 }
 
 BOOST_AUTO_TEST_CASE(an_unfinished_writer_leaves_nothing) {

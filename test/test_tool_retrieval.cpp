@@ -420,14 +420,14 @@ BOOST_AUTO_TEST_CASE(match_json_and_correspondence) {
   const Result fv = w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method fv --json");
   BOOST_TEST(fv.code == 0);
   BOOST_TEST(matches(fv.out, R"(\{"method": "fv", "dissimilarity": )" + number + R"(, "seconds": )" + number + R"(\}\n)"));
-  // combined is the geometric mean of BGM per reference point and ShapeDNA (combined_dissimilarity()).
-  const double dna = json_number(w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method shapedna --json").out,
-                                 "dissimilarity");
+  // combined is the geometric mean of BGM per reference point and the distance of the Weyl
+  // spectra (combined_dissimilarity()).
+  const double spectrum = weyl_spectrum_distance(weyl_spectrum(a), weyl_spectrum(b));
   const Result combined = w.run("match " + isod(db, "sphere") + " " + isod(db, "torus") + " --method combined --json");
   BOOST_TEST(combined.code == 0);
-  BOOST_TEST(dna > 0.0);
+  BOOST_TEST(spectrum > 0.0);
   BOOST_TEST(json_number(combined.out, "dissimilarity") ==
-                 combined_dissimilarity(delta, a.number_of_references(), dna),
+                 combined_dissimilarity(delta, a.number_of_references(), spectrum),
              boost::test_tools::tolerance(1e-9));
 
   // A mesh against an .isod is described with the .isod's settings: its own descriptor is at 0.

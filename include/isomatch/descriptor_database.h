@@ -201,7 +201,7 @@ enum class Matching_method {
   fiedler,    ///< FV: L1 distance of the Fiedler-ordered feature vectors (the paper's OurFV)
   sorted,     ///< L1 distance of the sorted PSSD columns (beyond the paper): sorted_pssd_dissimilarity()
   shape_dna,  ///< ShapeDNA: Euclidean distance of the area-scaled eigenvalues (the benchmark's Reuter06)
-  combined    ///< the geometric mean of BGM (per reference point) and ShapeDNA: combined_dissimilarity()
+  combined    ///< the geometric mean of BGM (per reference point) and the Weyl-normalized spectrum: combined_dissimilarity()
 };
 
 /// "bgm", "fv", "sorted", "shapedna" or "combined": the names of the command-line tool, of the
@@ -217,6 +217,33 @@ Matching_method parse_matching_method(const std::string& name);
 /// @throws Input_error naming the shape if it stores fewer than stored_eigenvalues eigenvalues
 ///         (a mesh of fewer than 11 vertices, or a descriptor written before they were stored)
 Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor);
+
+/// Eigenvalues, counting lambda_1 = 0, that the spectral term of Matching_method::combined reads
+/// at most: the 21 that a descriptor with the default diffusion distance stores
+/// (distance_eigenfunctions).
+constexpr int weyl_spectrum_eigenvalues = 21;
+
+/// The non-zero eigenvalues a descriptor stores, up to weyl_spectrum_eigenvalues - 1 of them,
+/// times its area: lambda_2 A .. lambda_{m+1} A with m = min(stored, weyl_spectrum_eigenvalues) - 1
+/// (20 for the default descriptors, 10 for those of the geodesic distance, which store
+/// stored_eigenvalues). The first 10 are shape_dna(), to the bit.
+/// @throws Input_error as shape_dna()
+Eigen::VectorXd area_scaled_eigenvalues(const Shape_descriptor& descriptor);
+
+/// The Weyl-normalized spectrum, the spectral term of Matching_method::combined: entry j - 1 is
+/// lambda_{j+1} A / (4 pi j), j = 1..m, of area_scaled_eigenvalues() `scaled`. By Weyl's law
+/// lambda_{j+1} A tends to 4 pi j on every surface, so every entry is about 1 and a relative change
+/// of any eigenvalue counts the same in the Euclidean distance; in ShapeDNA's raw values the
+/// largest eigenvalues dominate it. (doc/design.md §3.14: chosen on the synthetic databases.)
+Eigen::VectorXd weyl_spectrum(const Eigen::VectorXd& scaled);
+
+/// weyl_spectrum() of area_scaled_eigenvalues(descriptor).
+/// @throws Input_error as shape_dna()
+Eigen::VectorXd weyl_spectrum(const Shape_descriptor& descriptor);
+
+/// Euclidean distance of two weyl_spectrum() vectors over the entries both have (all 20 when both
+/// descriptors have the default settings).
+double weyl_spectrum_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
 
 /// Shapes with different numbers of reference points.
 ///
@@ -243,7 +270,7 @@ Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor);
 Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b);
 
 /// The combined dissimilarity of a pair of shapes from its two terms: their geometric mean
-///   sqrt(bipartite / references * shape_dna).
+///   sqrt(bipartite / references * spectrum).
 /// The PSSD matching sees the distribution of intrinsic distances, which local stretch and
 /// topological changes of a pose disturb; the spectrum integrates over the whole surface and is
 /// blind to what the PSSDs see (isospectral but different shapes). A product ranks a pair by the
@@ -251,12 +278,12 @@ Bipartite_matching bipartite_matching_dissimilarity(const Shape_descriptor& a, c
 /// method was fitted to any data set (see doc/design.md, §3.14, for the measured alternatives).
 /// A pure function of the pair, so match, query and distances agree and adding shapes to a
 /// database changes no value. It is 0 when either term is, i.e. for two shapes with the same
-/// PSSDs or the same ten eigenvalues (to the last bit: in practice a shape and its scaled copy).
+/// PSSDs or the same eigenvalues (to the last bit: in practice a shape and its scaled copy).
 /// @param bipartite delta* of bipartite_matching_dissimilarity(const Shape_descriptor&, const Shape_descriptor&)
 /// @param references max(r_a, r_b), the number of pairs delta* is on the scale of (delta* / r is
 ///        the mean L1 cost of a matched pair, which keeps the value independent of r)
-/// @param shape_dna the Euclidean distance of the two shape_dna() vectors
-double combined_dissimilarity(double bipartite, std::size_t references, double shape_dna);
+/// @param spectrum weyl_spectrum_distance() of the two weyl_spectrum() vectors
+double combined_dissimilarity(double bipartite, std::size_t references, double spectrum);
 
 /// Dissimilarity of two shapes by one of the methods:
 ///  - Matching_method::bipartite: bipartite_matching_dissimilarity(a, b).dissimilarity;
@@ -266,7 +293,7 @@ double combined_dissimilarity(double bipartite, std::size_t references, double s
 ///  - Matching_method::sorted: sorted_pssd_dissimilarity() of a.sorted_feature and
 ///    b.sorted_feature (computed from the PSSDs when a descriptor lacks it);
 ///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
-///  - Matching_method::combined: combined_dissimilarity() of the two.
+///  - Matching_method::combined: combined_dissimilarity() of BGM and weyl_spectrum_distance().
 /// Different numbers of reference points: see above.
 ///
 /// @param a, b descriptors made with equal parameters
@@ -338,7 +365,7 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
 /// that solve an assignment problem per shape, about 190 us at r = 100):
 ///  1. prefilter: the FV dissimilarity of the query to every database shape (fiedler_scan() of
 ///     uint16 features, about 0.3 us a shape; for combined, combined_dissimilarity() of the FV
-///     value and the ShapeDNA distance); the `candidates` shapes of smallest prefilter value
+///     value and weyl_spectrum_distance()); the `candidates` shapes of smallest prefilter value
 ///     (ties by position) are kept;
 ///  2. exact stage: the method's own dissimilarity() to each candidate, and the candidates
 ///     ranked by it.

@@ -20,11 +20,17 @@
 
 namespace isomatch {
 
-/// Laplace-Beltrami eigenvalues every descriptor stores, lambda_1..lambda_11, whatever
+/// Laplace-Beltrami eigenvalues every descriptor stores at least, lambda_1..lambda_11, whatever
 /// number_of_eigenfunctions (which only chooses the eigenfunctions of the anchors): the 10
-/// non-zero ones are ShapeDNA (Reuter et al. 2006), compared by Matching_method::shape_dna and
-/// Matching_method::combined, so every database can be searched with them.
+/// non-zero ones are ShapeDNA (Reuter et al. 2006), compared by Matching_method::shape_dna, so
+/// every database can be searched with it (Matching_method::combined reads all the stored ones
+/// up to weyl_spectrum_eigenvalues, see eigenvalues_stored()).
 constexpr int stored_eigenvalues = 11;
+
+/// How many eigenvalues, lambda_1..lambda_k, a descriptor made with `parameters` stores (and its
+/// spectrum stage computes, in one solve): k = max(number_of_eigenfunctions, stored_eigenvalues,
+/// and distance_eigenfunctions for a spectral distance), fewer on a mesh of fewer than k vertices.
+int eigenvalues_stored(const Descriptor_parameters& parameters);
 
 /// Wall-clock seconds of each extraction stage (not stored in files: they are not reproducible).
 /// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
@@ -62,8 +68,8 @@ struct Shape_descriptor {
   /// (Sampling_options::geodesic_fields).
   double g_max = 0;
   double area = 0;                         ///< surface area (mesh units)
-  /// lambda_1..lambda_k of the mesh, k = max(number_of_eigenfunctions, stored_eigenvalues, and
-  /// distance_eigenfunctions for a spectral distance) (fewer on a mesh with fewer vertices)
+  /// lambda_1..lambda_k of the mesh, k = eigenvalues_stored(parameters) (fewer on a mesh with
+  /// fewer vertices)
   std::vector<double> eigenvalues;
   /// FV feature, computed once here (read from a compact `.isod` file: without its Fiedler vector)
   Fiedler_feature fiedler;

@@ -4,7 +4,8 @@
 // A Descriptor_database (a folder of `.isod` files, 130 KB a shape) is the archive: it keeps
 // everything a descriptor holds. A Packed_database keeps only what rank_packed_database() reads:
 // the uint16 FV features the prefilter scans, the PSSDs at the 2^-20 resolution the exact BGM
-// works at, and the ShapeDNA vectors, about 14.5 KB a shape at r = 100 (14.5 GB for a million).
+// works at, and the area-scaled eigenvalues (ShapeDNA and the Weyl spectrum of combined), about
+// 14.6 KB a shape at r = 100 (14.7 GB for a million).
 #ifndef ISOMATCH_PACKED_DATABASE_H
 #define ISOMATCH_PACKED_DATABASE_H
 
@@ -40,7 +41,7 @@ class Packed_database_writer {
   Packed_database_writer& operator=(const Packed_database_writer&) = delete;
 
   /// Adds a shape: its name, PSSDs, FV feature (fiedler.feature, in its Fiedler order) and
-  /// ShapeDNA (shape_dna(), so it must store stored_eigenvalues eigenvalues).
+  /// area_scaled_eigenvalues() (so it must store stored_eigenvalues eigenvalues at least).
   /// @throws Parameter_error naming the shape if its parameters or r differ from the writer's, its
   ///         name is not valid (Descriptor_database::is_valid_name()), a value is outside [0, 1],
   ///         or more than `count` shapes are added
@@ -52,10 +53,11 @@ class Packed_database_writer {
   /// @param name the shape name
   /// @param pssd r x d PSSDs, entries in [0, 1]
   /// @param feature the FV feature of those PSSDs, r * d values in [0, 1]
-  /// @param shape_dna the stored_eigenvalues - 1 ShapeDNA values
+  /// @param scaled_eigenvalues area_scaled_eigenvalues() of the shape: min(eigenvalues_stored(),
+  ///        weyl_spectrum_eigenvalues) - 1 values of the writer's parameters (20 for the defaults)
   /// @throws Parameter_error as add(const Shape_descriptor&)
   void add(const std::string& name, const Descriptor_matrix& pssd, const Eigen::VectorXd& feature,
-           const Eigen::VectorXd& shape_dna);
+           const Eigen::VectorXd& scaled_eigenvalues);
 
   /// Writes the names and the header, then renames the file to `path`.
   /// @throws Parameter_error if fewer than `count` shapes were added
@@ -77,8 +79,9 @@ class Packed_database_writer {
 /// Thread safety: immutable after open(); any number of searches may run at once.
 class Packed_database {
  public:
-  /// Version of the layout written by Packed_database_writer and the only one open() accepts.
-  static constexpr std::uint32_t format_version = 1;
+  /// Version of the layout written by Packed_database_writer; open() reads it and format 1 (whose
+  /// spectrum section holds ShapeDNA's 10 values only, so combined compares 10 there).
+  static constexpr std::uint32_t format_version = 2;
 
   /// Maps a packed database file.
   /// @throws Input_error naming the file if it is missing, not a packed database, of another
@@ -111,8 +114,12 @@ class Packed_database {
   std::string name(std::size_t k) const;
   /// The PSSDs of shape k at the resolution of the exact BGM (multiples of 2^-20), r x d.
   Descriptor_matrix pssd(std::size_t k) const;
-  /// The ShapeDNA of shape k.
+  /// area_scaled_eigenvalues() of shape k as stored (10 to 20 values, the same for every shape).
+  Eigen::VectorXd area_scaled_eigenvalues(std::size_t k) const;
+  /// The ShapeDNA of shape k (the first 10 of area_scaled_eigenvalues()).
   Eigen::VectorXd shape_dna(std::size_t k) const;
+  /// weyl_spectrum() of shape k.
+  Eigen::VectorXd weyl_spectrum(std::size_t k) const;
   /// The uint16 FV features of all shapes, for fiedler_scan().
   Fiedler_rows_view fiedler_rows() const;
 

@@ -191,6 +191,13 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
                                    "--method", method, "--json").stdout)["dissimilarity"]
         assert isomatch.dissimilarity(a, b, method=method) == expected
     assert isomatch.dissimilarity(a, a) == 0
+    # combined: the geometric mean of BGM per reference point and the distance of the Weyl spectra,
+    # lambda_{j+1} area / (4 pi j) for the 20 non-zero eigenvalues the default descriptor stores.
+    assert len(a.eigenvalues) == 21
+    j = np.arange(1, 21)
+    weyl = [np.asarray(d.eigenvalues)[1:] * d.area / (4 * np.pi * j) for d in (a, b)]
+    expected = np.sqrt(isomatch.dissimilarity(a, b, method="bgm") / 12 * np.linalg.norm(weyl[0] - weyl[1]))
+    assert isomatch.dissimilarity(a, b, method="combined") == pytest.approx(expected, rel=1e-12)
     pairs = isomatch.correspondence(a, b)
     assert sorted(pairs.tolist()) == list(range(12))
     # A descriptor written by the tool reads back into the same arrays.
