@@ -229,8 +229,8 @@ struct Recall_table {
 };
 
 /// The prefilter values of a query against the shapes `others` of `real` (other = the index into
-/// real): FV (uint16 scan, as the library's prefilter), the Weyl spectrum's distance and FV x
-/// Weyl spectrum (the combined formula on the FV value, the library's prefilter of combined).
+/// real): FV (the uint16 scan), the Weyl spectrum's distance and FV x Weyl spectrum (the
+/// combined formula on the FV value, the library's prefilter of bgm and combined).
 std::map<std::string, std::vector<double>> prefilters_of(const Shape_descriptor& query, const std::vector<double>& fv,
                                                          const std::vector<double>& spectrum) {
   std::vector<double> both(fv.size());
@@ -376,13 +376,14 @@ void perturbed_recall(const std::vector<Shape_descriptor>& real, std::size_t siz
       spectrum[k] = weyl_spectrum_distance(packed.weyl_spectrum(k), query_spectrum);
       combined[k] = combined_dissimilarity(bgm[k], real[q].number_of_references(), spectrum[k]);
     }
-    table.add(prefilters_of(real[q], fv, spectrum), {{"bgm", bgm}, {"combined", combined}}, options.sweep);
+    const auto prefilters = prefilters_of(real[q], fv, spectrum);
+    table.add(prefilters, {{"bgm", bgm}, {"combined", combined}}, options.sweep);
     Search_options search;
     search.candidates = options.candidates;
     const std::vector<Ranked_shape> fast = rank_packed_database(real[q], packed, Matching_method::bipartite, search);
     std::vector<std::size_t> found;
     for (std::size_t m = 0; m < std::min<std::size_t>(10, fast.size()); ++m) found.push_back(fast[m].index);
-    if (found != two_stage_top(fv, bgm, options.candidates))
+    if (found != two_stage_top(prefilters.at("FV x Weyl spectrum"), bgm, options.candidates))
       throw Error("the library's two-stage search and the benchmark's disagree on " + real[q].name);
     for (std::size_t k = q; k < size; k += real.size())
       fv[k] = spectrum[k] = bgm[k] = combined[k] = std::numeric_limits<double>::infinity();

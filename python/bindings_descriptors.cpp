@@ -325,7 +325,7 @@ void add_database_queries(py::class_<Descriptor_database>& database) {
       "parameters), as (name, dissimilarity) pairs, best first (isomatch::rank_database; `isomatch query`).\n"
       "threads = 0 uses every core; the result does not depend on it.\n"
       "bgm and combined search in two stages unless exact=True: the `candidates` shapes nearest by FV\n"
-      "(for combined, FV and the Weyl spectrum combined) ranked by their exact dissimilarity; the values are exact,\n"
+      "and the Weyl spectrum combined, ranked by their exact dissimilarity; the values are exact,\n"
       "the set of shapes ranked is the prefilter's (`isomatch query --candidates K`, `--exact`). fv and\n"
       "shapedna always rank every shape. candidates >= len(database) gives the exhaustive ranking.")
       .def("distances", [](const Descriptor_database& d, const std::string& method, unsigned threads) {

@@ -553,7 +553,9 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
   for (const Shape_descriptor& d : database) require_same_parameters(query, d);
 
   // Stage 1, the prefilter: FV on uint16 features (what a Packed_database scans, so both
-  // searches keep the same candidates), shapes of other sizes by dissimilarity().
+  // searches keep the same candidates), shapes of other sizes by dissimilarity(); then, for both
+  // methods, the combined formula on it (doc/design.md §3.16). For bgm, descriptors older than
+  // stored_eigenvalues have no spectrum: FV alone prefilters those databases.
   const std::size_t rq = query.number_of_references();
   std::vector<double> prefilter(database.size(), 0.0);
   std::vector<std::size_t> same, other;
@@ -570,7 +572,11 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
   internal::parallel_for(other.size(), threads, [&](std::size_t m) {
     prefilter[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
   });
-  if (method == Matching_method::combined) {
+  const auto has_spectrum = [](const Shape_descriptor& d) {
+    return d.eigenvalues.size() >= static_cast<std::size_t>(stored_eigenvalues);
+  };
+  if (method == Matching_method::combined ||
+      (has_spectrum(query) && std::all_of(database.begin(), database.end(), has_spectrum))) {
     const Eigen::VectorXd query_spectrum = weyl_spectrum(query);
     for (std::size_t k = 0; k < database.size(); ++k)
       prefilter[k] = combined_dissimilarity(prefilter[k], std::max(rq, database[k].number_of_references()),

@@ -479,7 +479,7 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
   const Eigen::VectorXd query_dna =
       method == Matching_method::shape_dna ? shape_dna(query) : Eigen::VectorXd();
   const Eigen::VectorXd query_spectrum =
-      method == Matching_method::combined ? weyl_spectrum(query) : Eigen::VectorXd();
+      method == Matching_method::combined || two_stage ? weyl_spectrum(query) : Eigen::VectorXd();
   auto dna_distance = [&](std::size_t k) { return (database.shape_dna(k) - query_dna).norm(); };
   auto spectrum_distance = [&](std::size_t k) { return weyl_spectrum_distance(database.weyl_spectrum(k), query_spectrum); };
   const Descriptor_matrix query_pssd = quantized_pssd(query.pssd);
@@ -493,7 +493,7 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
   std::vector<std::size_t> ranked;  // the positions the result holds
   if (method == Matching_method::fiedler || two_stage) {
     fiedler_scan(query.fiedler, database.fiedler_rows(), values.data(), threads);
-    if (method == Matching_method::combined)
+    if (two_stage)  // the prefilter of bgm and combined, that of rank_database()
       for (std::size_t k = 0; k < n; ++k) values[k] = combined_dissimilarity(values[k], r, spectrum_distance(k));
   } else if (method == Matching_method::shape_dna) {
     for (std::size_t k = 0; k < n; ++k) values[k] = dna_distance(k);

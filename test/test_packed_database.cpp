@@ -145,15 +145,15 @@ BOOST_AUTO_TEST_CASE(the_exact_stage_gives_exact_dissimilarities_of_the_prefilte
   const auto& d = shapes();
   for (Matching_method method : {Matching_method::bipartite, Matching_method::combined})
     for (std::size_t q = 0; q < d.size(); ++q) {
-      // The prefilter, computed here independently: uint16 FV (and the Weyl spectrum for combined).
+      // The prefilter of both methods, computed here independently: uint16 FV times the distance
+      // of the Weyl spectra (the combined formula on FV).
       Fiedler_database features(d[q].fiedler.feature.size(), d[q].fiedler.block_size, Feature_storage::uint16);
       for (const Shape_descriptor& s : d) features.push_back(s.fiedler);
       std::vector<double> prefilter(d.size());
       fiedler_scan(d[q].fiedler, features, prefilter.data());
-      if (method == Matching_method::combined)
-        for (std::size_t k = 0; k < d.size(); ++k)
-          prefilter[k] = combined_dissimilarity(prefilter[k], 20,
-                                                weyl_spectrum_distance(weyl_spectrum(d[k]), weyl_spectrum(d[q])));
+      for (std::size_t k = 0; k < d.size(); ++k)
+        prefilter[k] = combined_dissimilarity(prefilter[k], 20,
+                                              weyl_spectrum_distance(weyl_spectrum(d[k]), weyl_spectrum(d[q])));
       for (std::size_t candidates = 1; candidates < d.size(); ++candidates) {
         BOOST_TEST(is_two_stage_search(method, two_stage(candidates), d.size()));
         const std::vector<Ranked_shape> ranking = rank_database(d[q], d, method, two_stage(candidates), 1);
@@ -175,6 +175,32 @@ BOOST_AUTO_TEST_CASE(the_exact_stage_gives_exact_dissimilarities_of_the_prefilte
         for (unsigned threads : {2u, 0u}) require_equal(rank_database(d[q], d, method, two_stage(candidates), threads), ranking);
       }
     }
+}
+
+BOOST_AUTO_TEST_CASE(bgm_prefilters_descriptors_without_a_spectrum_by_fv_alone) {
+  // Descriptors of an isomatch before stored_eigenvalues kept 5 eigenvalues: no Weyl spectrum, so
+  // the two-stage bgm keeps the K nearest by FV alone (and combined refuses them, naming one).
+  std::vector<Shape_descriptor> d = shapes();
+  d[3].eigenvalues.resize(5);
+  Fiedler_database features(d[0].fiedler.feature.size(), d[0].fiedler.block_size, Feature_storage::uint16);
+  for (const Shape_descriptor& s : d) features.push_back(s.fiedler);
+  bool the_spectrum_matters = false;  // with every spectrum the candidates differ for some query and K
+  for (std::size_t q = 0; q < d.size(); ++q) {
+    std::vector<double> fv(d.size());
+    fiedler_scan(d[q].fiedler, features, fv.data());
+    for (std::size_t candidates = 1; candidates < d.size(); ++candidates) {
+      std::set<std::size_t> ranked, kept, with_spectra;
+      for (const Ranked_shape& r : rank_database(d[q], d, Matching_method::bipartite, two_stage(candidates)))
+        ranked.insert(r.index);
+      for (std::size_t k : smallest_positions(fv, candidates)) kept.insert(k);
+      BOOST_TEST((ranked == kept));
+      for (const Ranked_shape& r : rank_database(shapes()[q], shapes(), Matching_method::bipartite, two_stage(candidates)))
+        with_spectra.insert(r.index);
+      the_spectrum_matters = the_spectrum_matters || with_spectra != kept;
+    }
+  }
+  BOOST_TEST(the_spectrum_matters);
+  BOOST_CHECK_THROW(rank_database(d[0], d, Matching_method::combined, two_stage(2)), Input_error);
 }
 
 BOOST_AUTO_TEST_CASE(fv_and_shapedna_ignore_the_search_options) {

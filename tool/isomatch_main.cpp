@@ -42,7 +42,7 @@ const Command commands[] = {
     {"query", isomatch::tool::run_query,
      "query DB_DIR MESH|ISOD [--method bgm|fv|sorted|shapedna|combined] [--top N] [--candidates K | --exact] [--jobs N] "
      "[--json]: database shapes ranked by dissimilarity (a mesh is described with the database's settings); bgm and "
-     "combined search in two stages by default: the K shapes nearest by FV (default K = 1000) ranked by their exact "
+     "combined search in two stages by default: the K shapes nearest by FV times the Weyl spectrum (default K = 1000) ranked by their exact "
      "dissimilarity; --exact ranks every shape (fv, sorted and shapedna always do)"},
     {"distances", isomatch::tool::run_distances,
      "distances DB_DIR -o MATRIX.csv [--method bgm|fv|sorted|shapedna|combined] [--jobs N] [--json]: all-pairs dissimilarity matrix"},

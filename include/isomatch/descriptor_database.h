@@ -364,9 +364,10 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
 /// Two-stage search, for Matching_method::bipartite and Matching_method::combined (the methods
 /// that solve an assignment problem per shape, about 190 us at r = 100):
 ///  1. prefilter: the FV dissimilarity of the query to every database shape (fiedler_scan() of
-///     uint16 features, about 0.3 us a shape; for combined, combined_dissimilarity() of the FV
-///     value and weyl_spectrum_distance()); the `candidates` shapes of smallest prefilter value
-///     (ties by position) are kept;
+///     uint16 features, about 0.3 us a shape), and combined_dissimilarity() of that FV value and
+///     weyl_spectrum_distance() (for bgm, FV alone when a shape or the query stores fewer than
+///     stored_eigenvalues eigenvalues: descriptors of an older isomatch); the `candidates` shapes
+///     of smallest prefilter value (ties by position) are kept;
 ///  2. exact stage: the method's own dissimilarity() to each candidate, and the candidates
 ///     ranked by it.
 /// What is exact: every dissimilarity returned is the method's exact value (the number the
@@ -377,8 +378,8 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
 /// TOSCA queries against a million perturbed TOSCA shapes find the exhaustive first 10 (recall
 /// 1.000), and databases of up to 1,000 shapes are searched exhaustively. Where a database holds
 /// many shapes nearly equidistant from the query and no near copy of it, two-stage bgm misses
-/// most of BGM's exact first 10 (recall 0.37 there, the shapes returned 3% farther); combined
-/// does not (1.000).
+/// part of BGM's exact first 10 (recall 0.75 among 100,000 perturbed shapes, 0.08 among a
+/// million, the shapes returned 0.5% and 5% farther); combined does not (1.000).
 /// Matching_method::fiedler, Matching_method::sorted and Matching_method::shape_dna are themselves cheap scans: they are
 /// always searched exhaustively, whatever these options.
 struct Search_options {

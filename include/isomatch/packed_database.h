@@ -5,7 +5,7 @@
 // everything a descriptor holds. A Packed_database keeps only what rank_packed_database() reads:
 // the uint16 FV features the prefilter scans, the PSSDs at the 2^-20 resolution the exact BGM
 // works at, and the area-scaled eigenvalues (ShapeDNA and the Weyl spectrum of combined), about
-// 14.6 KB a shape at r = 100 (14.7 GB for a million).
+// 14.6 KB a shape at r = 100 (14.6 GB for a million).
 #ifndef ISOMATCH_PACKED_DATABASE_H
 #define ISOMATCH_PACKED_DATABASE_H
 
@@ -142,8 +142,9 @@ struct Search_timings {
 };
 
 /// rank_database() on a packed database: the same search (Search_options) on the same numbers.
-///  - bgm, combined, two-stage: the prefilter scans the uint16 FV features of the file (the values
-///    of the in-memory two-stage search, so the same candidates), the exact stage computes BGM on
+///  - bgm, combined, two-stage: the prefilter scans the uint16 FV features of the file and
+///    combines them with the stored Weyl spectra (the values of the in-memory two-stage search, so
+///    the same candidates), the exact stage computes BGM on
 ///    the stored PSSDs: the dissimilarities of rank_database() to the bit, and (exhaustive or with
 ///    candidates >= size()) the same ranking.
 ///  - bgm, combined, exhaustive: the method on every shape (about 190 us a shape at r = 100).
