@@ -210,6 +210,21 @@ void orthonormalize(const Basis& basis, Eigen::Index m, Eigen::Index known_from,
   }
 }
 
+/// The first columns of the basis become V S (V: the first `applied` columns, S: applied x kept),
+/// in place, a few rows at a time: each row of V S needs only that row of V, and the n x kept
+/// product through a temporary had been the solver's peak memory (15 MB more than the basis for
+/// describe michael0). 240 rows are whole panels of the GEMM kernel (12 rows with AVX2), so every
+/// row comes out as in the product of the whole basis, to the bit.
+void keep_ritz_vectors(Basis& basis, Eigen::Index applied, const Eigen::Ref<const Eigen::MatrixXd>& s) {
+  constexpr Eigen::Index rows_per_block = 240;
+  Eigen::MatrixXd rows;
+  for (Eigen::Index first = 0; first < basis.rows(); first += rows_per_block) {
+    const Eigen::Index count = std::min(rows_per_block, basis.rows() - first);
+    rows.noalias() = basis.block(first, 0, count, applied) * s;
+    basis.block(first, 0, count, s.cols()) = rows;
+  }
+}
+
 }  // namespace
 
 void solve_lower_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x) {
@@ -319,8 +334,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
       throw std::runtime_error("block_lanczos: no convergence in " + std::to_string(options.max_restarts) +
                                " restarts");
     ++result.basis_fills;
-    const Eigen::MatrixXd kept = basis.leftCols(applied) * s.leftCols(kept_at_restart);
-    basis.leftCols(kept_at_restart) = kept;
+    keep_ritz_vectors(basis, applied, s.leftCols(kept_at_restart));
     basis.middleCols(kept_at_restart, b) = w;
     const Eigen::MatrixXd kept_coupling = coupling * s.block(applied - b, 0, b, kept_at_restart);
     projected.setZero();

@@ -274,9 +274,11 @@ std::vector<Indexed_mesh> index_meshes(const Descriptor_database& database, cons
     const auto start = std::chrono::steady_clock::now();
     try {
       Mesh_report mesh_report;
-      const Mesh mesh = read_mesh(entry.path, &mesh_report, parameters::strict(options.strict));
+      // The halfedge mesh is not kept through describe's peak memory, only its arrays.
+      const internal::Triangle_arrays mesh = internal::to_triangle_arrays(
+          read_mesh(entry.path, &mesh_report, parameters::strict(options.strict)), parameters::default_values());
       entry.repairs = std::move(mesh_report.changes);
-      Shape_descriptor descriptor = describe_shape(mesh, database.parameters());
+      Shape_descriptor descriptor = internal::describe_shape(mesh, database.parameters());
       descriptor.name = entry.name;
       database.add(descriptor);
       entry.outcome = Indexed_mesh::Outcome::indexed;

@@ -854,15 +854,21 @@ void link_vertices(const internal::Triangle_arrays& mesh, const Node_owners& own
           reached.clear();
         }
       });
+  // The rows of `links` slots become the compressed rows in place (row v moves down to
+  // link_offsets[v] <= v * links, so rows moved in increasing order never overwrite one still to
+  // move): no second copy of the links (12 MB for michael0) while the spectrum is at its peak.
   graph.link_offsets.assign(nv + 1, 0);
   for (std::size_t v = 0; v < nv; ++v) graph.link_offsets[v + 1] = graph.link_offsets[v] + link_count[v];
-  graph.link_nodes.resize(graph.link_offsets[nv]);
-  graph.link_distances.resize(graph.link_offsets[nv]);
   for (std::size_t v = 0; v < nv; ++v) {
-    std::copy_n(link_nodes.begin() + v * links, link_count[v], graph.link_nodes.begin() + graph.link_offsets[v]);
-    std::copy_n(link_distances.begin() + v * links, link_count[v],
-                graph.link_distances.begin() + graph.link_offsets[v]);
+    const std::size_t from = v * links, to = graph.link_offsets[v];
+    if (from == to) continue;
+    std::copy(link_nodes.begin() + from, link_nodes.begin() + from + link_count[v], link_nodes.begin() + to);
+    std::copy(link_distances.begin() + from, link_distances.begin() + from + link_count[v], link_distances.begin() + to);
   }
+  link_nodes.resize(graph.link_offsets[nv]);
+  link_distances.resize(graph.link_offsets[nv]);
+  graph.link_nodes = std::move(link_nodes);
+  graph.link_distances = std::move(link_distances);
 }
 
 }  // namespace

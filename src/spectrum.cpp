@@ -262,8 +262,8 @@ Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pa
 Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k, const Spectrum_options& options) {
   const Eigen::Index n = stiffness.rows();
   Spectrum spectrum;
-  Sparse shifted = stiffness - unit_area_shift * unit_mass;
-  Cholesky cholesky(shifted);
+  // The shifted matrix is a temporary: the factor is all that is kept of it.
+  const Cholesky cholesky(Sparse(stiffness - unit_area_shift * unit_mass));
   if (cholesky.info() != Eigen::Success)
     throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
                        "(the mesh may have badly shaped triangles)");

@@ -172,10 +172,10 @@ int run_describe(int argc, char** argv) {
   const Clock::time_point start = Clock::now();
   const std::string path = args.positional()[0];
   Mesh_report report;
-  const Mesh mesh = read_mesh_argument(args, path, &report);
+  const internal::Triangle_arrays mesh = read_triangle_arrays_argument(args, path, &report);
   print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
-    return describe_shape(mesh, p);
+    return internal::describe_shape(mesh, p);
   });
   descriptor.name = mesh_name_from_path(path);
   write_descriptor(args.value("o"), descriptor, args.flag("compact") ? Isod_version::compact : Isod_version::full);

@@ -58,6 +58,11 @@ Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_rep
                    parameters::keep_all_components(args.flag("all-components")).strict(args.flag("strict")));
 }
 
+internal::Triangle_arrays read_triangle_arrays_argument(const Arguments& args, const std::string& path,
+                                                        Mesh_report* report) {
+  return internal::to_triangle_arrays(read_mesh_argument(args, path, report), parameters::default_values());
+}
+
 void print_repairs(const Mesh_report& report) {
   for (const auto& change : report.changes) std::cerr << report.source << ": validation: " << change << "\n";
 }
@@ -122,10 +127,12 @@ int run_spectrum(int argc, char** argv) {
   const Clock::time_point start = Clock::now();
   const int k = static_cast<int>(args.integer("k", 11, 1, 100000));
   Mesh_report report;
-  const Mesh mesh = read_mesh_argument(args, args.positional()[0], &report);
-  const Spectrum spectrum = about_file(args.positional()[0], [&] {
-    return laplace_beltrami_spectrum(mesh, parameters::number_of_eigenfunctions(k).lumped_mass(args.flag("lumped")));
-  });
+  const internal::Triangle_arrays mesh = read_triangle_arrays_argument(args, args.positional()[0], &report);
+  Spectrum_options options;
+  options.number_of_eigenfunctions = k;
+  options.lumped_mass = args.flag("lumped");
+  const Spectrum spectrum =
+      about_file(args.positional()[0], [&] { return internal::laplace_beltrami_spectrum(mesh, options); });
   const double seconds = seconds_since(start);
   if (args.flag("json")) {
     internal::Json_writer json(std::cout);

@@ -121,10 +121,10 @@ Shape_descriptor descriptor_argument(const Arguments& args, const std::string& p
                                      const Descriptor_parameters& parameters) {
   if (is_descriptor_file(path)) return read_descriptor(path);
   Mesh_report report;
-  const Mesh mesh = read_mesh_argument(args, path, &report);
+  const internal::Triangle_arrays mesh = read_triangle_arrays_argument(args, path, &report);
   print_repairs(report);
   Shape_descriptor descriptor = about_file(path, [&] {
-    return describe_shape(mesh, parameters);
+    return internal::describe_shape(mesh, parameters);
   });
   descriptor.name = mesh_name_from_path(path);
   return descriptor;
