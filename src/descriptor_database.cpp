@@ -394,7 +394,7 @@ Eigen::VectorXd area_scaled_eigenvalues(const Shape_descriptor& descriptor) {
   const std::size_t stored = descriptor.eigenvalues.size();
   if (stored < static_cast<std::size_t>(stored_eigenvalues))
     throw Input_error("shape " + quoted_name(descriptor) + " stores " + std::to_string(stored) +
-                      " eigenvalues, ShapeDNA needs " + std::to_string(stored_eigenvalues) +
+                      " eigenvalues, ShapeDNA and combined need " + std::to_string(stored_eigenvalues) +
                       " (a mesh of fewer vertices, or a descriptor of an older isomatch: describe it again)");
   Eigen::VectorXd scaled(std::min<std::size_t>(stored, weyl_spectrum_eigenvalues) - 1);
   for (Eigen::Index i = 0; i < scaled.size(); ++i)
