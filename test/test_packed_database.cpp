@@ -184,23 +184,31 @@ BOOST_AUTO_TEST_CASE(bgm_prefilters_descriptors_without_a_spectrum_by_fv_alone) 
   d[3].eigenvalues.resize(5);
   Fiedler_database features(d[0].fiedler.feature.size(), d[0].fiedler.block_size, Feature_storage::uint16);
   for (const Shape_descriptor& s : d) features.push_back(s.fiedler);
-  bool the_spectrum_matters = false;  // with every spectrum the candidates differ for some query and K
+  std::vector<std::vector<double>> fv(d.size(), std::vector<double>(d.size()));
   for (std::size_t q = 0; q < d.size(); ++q) {
-    std::vector<double> fv(d.size());
-    fiedler_scan(d[q].fiedler, features, fv.data());
+    fiedler_scan(d[q].fiedler, features, fv[q].data());
     for (std::size_t candidates = 1; candidates < d.size(); ++candidates) {
-      std::set<std::size_t> ranked, kept, with_spectra;
+      std::set<std::size_t> ranked, kept;
       for (const Ranked_shape& r : rank_database(d[q], d, Matching_method::bipartite, two_stage(candidates)))
         ranked.insert(r.index);
-      for (std::size_t k : smallest_positions(fv, candidates)) kept.insert(k);
+      for (std::size_t k : smallest_positions(fv[q], candidates)) kept.insert(k);
       BOOST_TEST((ranked == kept));
-      for (const Ranked_shape& r : rank_database(shapes()[q], shapes(), Matching_method::bipartite, two_stage(candidates)))
-        with_spectra.insert(r.index);
-      the_spectrum_matters = the_spectrum_matters || with_spectra != kept;
     }
   }
-  BOOST_TEST(the_spectrum_matters);
   BOOST_CHECK_THROW(rank_database(d[0], d, Matching_method::combined, two_stage(2)), Input_error);
+
+  // With spectra the prefilter is FV x Weyl: the shape farthest from the query by FV, given the
+  // query's spectrum (so its prefilter value is 0), is kept at K = 2 next to the query itself.
+  std::vector<Shape_descriptor> spectra = shapes();
+  const std::size_t q = 0;
+  const std::size_t farthest = smallest_positions(fv[q], d.size()).back();
+  BOOST_REQUIRE(farthest != q);
+  spectra[farthest].eigenvalues = spectra[q].eigenvalues;
+  spectra[farthest].area = spectra[q].area;
+  std::set<std::size_t> ranked;
+  for (const Ranked_shape& r : rank_database(spectra[q], spectra, Matching_method::bipartite, two_stage(2)))
+    ranked.insert(r.index);
+  BOOST_TEST((ranked == std::set<std::size_t>{q, farthest}));
 }
 
 BOOST_AUTO_TEST_CASE(fv_and_shapedna_ignore_the_search_options) {
