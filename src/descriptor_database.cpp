@@ -406,7 +406,7 @@ Eigen::VectorXd shape_dna(const Shape_descriptor& descriptor) {
   return area_scaled_eigenvalues(descriptor).head(stored_eigenvalues - 1);
 }
 
-Eigen::VectorXd weyl_spectrum(const Eigen::VectorXd& scaled) {
+Eigen::VectorXd weyl_spectrum(const Eigen::Ref<const Eigen::VectorXd>& scaled) {
   constexpr double four_pi = 4 * 3.14159265358979323846;
   Eigen::VectorXd normalized(scaled.size());
   for (Eigen::Index i = 0; i < scaled.size(); ++i) normalized(i) = scaled(i) / (four_pi * static_cast<double>(i + 1));

@@ -436,10 +436,16 @@ Descriptor_matrix Packed_database::pssd(std::size_t k) const {
   return result;
 }
 
-Eigen::VectorXd Packed_database::area_scaled_eigenvalues(std::size_t k) const {
-  const Layout& layout = m_state->layout;
-  const auto* stored = reinterpret_cast<const double*>(m_state->map + layout.spectrum) + k * layout.spectrum_length;
+namespace {
+/// Shape k's area-scaled eigenvalues where the file holds them.
+Eigen::Map<const Eigen::VectorXd> stored_spectrum(const unsigned char* map, const Layout& layout, std::size_t k) {
+  const auto* stored = reinterpret_cast<const double*>(map + layout.spectrum) + k * layout.spectrum_length;
   return Eigen::Map<const Eigen::VectorXd>(stored, static_cast<Eigen::Index>(layout.spectrum_length));
+}
+}  // namespace
+
+Eigen::VectorXd Packed_database::area_scaled_eigenvalues(std::size_t k) const {
+  return stored_spectrum(m_state->map, m_state->layout, k);
 }
 
 Eigen::VectorXd Packed_database::shape_dna(std::size_t k) const {
@@ -447,7 +453,9 @@ Eigen::VectorXd Packed_database::shape_dna(std::size_t k) const {
 }
 
 Eigen::VectorXd Packed_database::weyl_spectrum(std::size_t k) const {
-  return isomatch::weyl_spectrum(area_scaled_eigenvalues(k));
+  // From the mapped values, without a copy: the prefilter of a two-stage search calls this for
+  // every shape.
+  return isomatch::weyl_spectrum(stored_spectrum(m_state->map, m_state->layout, k));
 }
 
 Fiedler_rows_view Packed_database::fiedler_rows() const {

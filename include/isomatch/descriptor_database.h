@@ -235,7 +235,7 @@ Eigen::VectorXd area_scaled_eigenvalues(const Shape_descriptor& descriptor);
 /// lambda_{j+1} A tends to 4 pi j on every surface, so every entry is about 1 and a relative change
 /// of any eigenvalue counts the same in the Euclidean distance; in ShapeDNA's raw values the
 /// largest eigenvalues dominate it. (doc/design.md §3.14: chosen on the synthetic databases.)
-Eigen::VectorXd weyl_spectrum(const Eigen::VectorXd& scaled);
+Eigen::VectorXd weyl_spectrum(const Eigen::Ref<const Eigen::VectorXd>& scaled);
 
 /// weyl_spectrum() of area_scaled_eigenvalues(descriptor).
 /// @throws Input_error as shape_dna()
