@@ -175,7 +175,10 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   const bool spectral_distance = p.distance != Descriptor_distance::geodesic;
   spectrum.number_of_eigenfunctions =
       std::min<int>(eigenvalues_stored(p), static_cast<int>(mesh.number_of_vertices()));
-  const Esig_options esig = esig_options(p);
+  Esig_options esig = esig_options(p);
+  // The pipeline maps a vertex to its nearest node and never measures from a vertex (anchors and
+  // samples are nodes), so it keeps one link per vertex instead of 24 (15 MB fewer on michael0).
+  esig.vertex_links = 1;
   // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in
   // about the time of the longer one). Neither reads the other's data, so the results are the

@@ -774,14 +774,14 @@ void connect_nodes(const std::vector<std::vector<Candidate_edge>>& candidates,
 /// Links from mesh vertices to nodes, by the rule of the edges: a node is a candidate for vertex
 /// v when a walk from v to it (mesh edges to the owner of v's cell, an owner-graph path to an
 /// owner of the node, the segment to the node) is at most surface_stretch |v - p| +
-/// surface_slack r of the node; v links to the nearest candidates in space, nearest first.
-/// Vertices of one owner cell share the search from that owner, up to twice the median radius
+/// surface_slack r of the node; v links to its `links` nearest candidates in space, nearest
+/// first (the first is the same for any `links`: the pairs (distance, node) are ordered the
+/// same way for the partial sort). Vertices of one owner cell share the search from that owner, up to twice the median radius
 /// (which holds about 4k nodes).
 void link_vertices(const internal::Triangle_arrays& mesh, const Node_owners& owners, const Owner_cells& cells,
-                   const Weighted_graph& owner_edges, std::size_t k, int threads, Esig_graph& graph) {
+                   const Weighted_graph& owner_edges, std::size_t links, int threads, Esig_graph& graph) {
   const std::size_t nv = mesh.number_of_vertices();
   const std::size_t n = graph.number_of_nodes();
-  const std::size_t links = std::max(min_links, 4 * k);
   const double link_reach = 2 * graph.statistics.median_radius;
   std::vector<std::uint32_t> cell_offsets(nv + 1, 0), cell_vertices(nv);
   for (std::uint32_t v = 0; v < nv; ++v)
@@ -915,7 +915,8 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options) 
   connect_nodes(candidates, confirmed, owners, owner_edges, mesh_components, graph);
 
   // === Links from the mesh vertices
-  link_vertices(mesh, owners, cells, owner_edges, k, threads, graph);
+  const std::size_t links = options.vertex_links == 0 ? std::max(min_links, 4 * k) : options.vertex_links;
+  link_vertices(mesh, owners, cells, owner_edges, links, threads, graph);
   return graph;
 }
 

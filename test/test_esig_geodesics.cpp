@@ -412,6 +412,32 @@ BOOST_AUTO_TEST_CASE(deterministic_for_a_seed) {
   BOOST_TEST(a.positions != c.positions);
 }
 
+BOOST_AUTO_TEST_CASE(fewer_vertex_links_keep_the_nearest_nodes) {
+  // What the descriptor pipeline builds (vertex_links = 1) maps every vertex to the node the full
+  // links put first, and k links are the first k of the full ones (fewer when fewer are within reach); the graph itself is the same.
+  const Mesh mesh = make_icosphere(4);
+  const auto np = parameters::esig_surface_points(800);
+  const Esig_graph all = build_esig(mesh, np);
+  const Esig_graph nearest = build_esig(mesh, np.vertex_links(1));
+  const Esig_graph three = build_esig(mesh, np.vertex_links(3));
+  BOOST_TEST(all.positions == nearest.positions);
+  BOOST_TEST(geodesic_distances(all, 5) == geodesic_distances(nearest, 5));
+  const std::size_t nv = num_vertices(mesh);
+  BOOST_TEST(nearest.link_nodes.size() == nv);
+  BOOST_TEST(all.link_nodes.size() > 10 * nv);  // up to 24 (the candidates within reach)
+  for (std::size_t v = 0; v < nv; ++v) {
+    const std::uint32_t kept = std::min(3u, all.link_offsets[v + 1] - all.link_offsets[v]);
+    BOOST_TEST_REQUIRE(nearest.link_offsets[v + 1] - nearest.link_offsets[v] == 1u);
+    BOOST_TEST_REQUIRE(three.link_offsets[v + 1] - three.link_offsets[v] == kept);
+    for (std::uint32_t l = 0; l < kept; ++l) {
+      BOOST_TEST_REQUIRE(three.link_nodes[three.link_offsets[v] + l] == all.link_nodes[all.link_offsets[v] + l]);
+      BOOST_TEST_REQUIRE(three.link_distances[three.link_offsets[v] + l] ==
+                         all.link_distances[all.link_offsets[v] + l]);
+    }
+    BOOST_TEST_REQUIRE(nearest.link_nodes[v] == all.link_nodes[all.link_offsets[v]]);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(errors) {
   const Mesh mesh = make_icosphere(2);
   BOOST_CHECK_THROW(build_esig(mesh, parameters::esig_neighbors(0)), Parameter_error);

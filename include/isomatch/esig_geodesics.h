@@ -95,6 +95,9 @@ struct Esig_options {
   int esig_neighbors = descriptor_defaults::esig_neighbors;                      ///< k of the spheres of influence
   std::uint64_t random_seed = descriptor_defaults::random_seed;                  ///< seed of the surface points
   int number_of_threads = 0;  ///< TBB threads of the construction (0: all, see set_thread_limit()); same result for any
+  /// Nodes each mesh vertex links to, nearest first: 0 for max(24, 4k), what geodesic distances
+  /// from any vertex need; 1 for the nearest node only, all that maps a vertex to the graph.
+  std::size_t vertex_links = 0;
 };
 
 namespace internal {
@@ -149,6 +152,11 @@ Esig_graph build_esig(const Triangle_arrays& mesh, const Esig_options& options);
  *   - `random_seed` (std::uint64_t, default 20091): seed of the surface sampling.
  *   - `number_of_threads` (int, default 0 = all cores): threads of the construction, which is
  *     parallel where TBB is available; the result does not depend on it.
+ *   - `vertex_links` (std::size_t, default 0 = max(24, 4k)): how many nearest nodes each mesh
+ *     vertex links to. Distances from or to a vertex that is not a node go through its links
+ *     (24 and more: doc/geodesics.md); 1 keeps only the nearest node, which is all the descriptor
+ *     pipeline reads (it maps vertices to nodes), and saves 12 bytes per vertex and link
+ *     (15 MB on michael0). The nearest node is the same for every value.
  *   - `vertex_point_map` (default `get_const_property_map(CGAL::vertex_point, mesh)`).
  *   - `vertex_index_map` (default the mesh's internal vertex index): numbering of the mesh
  *     vertices in `vertex_nodes` and the vertex links.
@@ -173,6 +181,8 @@ Esig_graph build_esig(const TriangleMesh& mesh, const NamedParameters& np = para
       static_cast<std::uint64_t>(choose_parameter(get_parameter(np, internal_np::random_seed), options.random_seed));
   options.number_of_threads = static_cast<int>(
       choose_parameter(get_parameter(np, internal_np::number_of_threads), options.number_of_threads));
+  options.vertex_links = static_cast<std::size_t>(
+      choose_parameter(get_parameter(np, internal_np::vertex_links), options.vertex_links));
   return internal::build_esig(internal::to_triangle_arrays(mesh, np), options);
 }
 

@@ -17,6 +17,9 @@
 ISOMATCH_add_named_parameter(eigensolver_tolerance_t, eigensolver_tolerance, eigensolver_tolerance)
 ISOMATCH_add_named_parameter(eigensolver_max_iterations_t, eigensolver_max_iterations, eigensolver_max_iterations)
 
+// eSIG (esig_geodesics.h)
+ISOMATCH_add_named_parameter(vertex_links_t, vertex_links, vertex_links)
+
 // Mesh input (mesh_io.h)
 ISOMATCH_add_named_parameter(keep_all_components_t, keep_all_components, keep_all_components)
 ISOMATCH_add_named_parameter(strict_t, strict, strict)
