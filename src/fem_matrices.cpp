@@ -2,7 +2,10 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <numeric>
 #include <vector>
 
 namespace isomatch {
@@ -22,12 +25,71 @@ double triangle_area(const Triangle_arrays& mesh, const std::array<std::uint32_t
   return 0.5 * norm(cross(sub(mesh.points[t[1]], mesh.points[t[0]]), sub(mesh.points[t[2]], mesh.points[t[0]])));
 }
 
+// The matrices are assembled straight into their compressed columns instead of through
+// triplets: on michael0 the triplets (1.3 M of them, 20 MB) and Eigen's setFromTriplets, with its
+// transposed copy, were a fifth of `isomatch spectrum --k 11`. The values are the same bits: an
+// entry is the sum of the same contributions in the same order (face by face, in the order the
+// triplets were emitted), each slot starting at -0.0 so that its first addition gives the first
+// contribution exactly, as setFromTriplets does (its sign of zero included). test_spectrum
+// compares both assemblies entry for entry.
+
+/// The pattern of the linear-FEM matrices: column v holds v and, unless `diagonal_only`, every
+/// vertex sharing a triangle with v, rows in increasing order (Eigen's compressed layout).
+struct Fem_pattern {
+  std::vector<int> outer;  ///< n + 1 column starts
+  std::vector<int> inner;  ///< row of each entry
+
+  /// Position of entry (row, column); the entry exists.
+  std::size_t slot(std::uint32_t row, std::uint32_t column) const {
+    const int* first = inner.data() + outer[column];
+    return static_cast<std::size_t>(std::lower_bound(first, inner.data() + outer[column + 1], static_cast<int>(row)) -
+                                    inner.data());
+  }
+};
+
+Fem_pattern fem_pattern(const Triangle_arrays& mesh, bool diagonal_only) {
+  const std::size_t n = mesh.number_of_vertices();
+  const int per_corner = diagonal_only ? 1 : 3;
+  std::vector<int> start(n + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (int c = 0; c < 3; ++c) start[t[c] + 1] += per_corner;
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> rows(static_cast<std::size_t>(start[n]));
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (const auto& t : mesh.triangles)
+    for (int c = 0; c < 3; ++c) {
+      int* out = rows.data() + fill[t[c]];
+      fill[t[c]] += per_corner;
+      out[0] = static_cast<int>(t[c]);
+      if (!diagonal_only) {
+        out[1] = static_cast<int>(t[(c + 1) % 3]);
+        out[2] = static_cast<int>(t[(c + 2) % 3]);
+      }
+    }
+  Fem_pattern pattern;
+  pattern.outer.assign(n + 1, 0);
+  pattern.inner.reserve(rows.size() / 2 + n);
+  for (std::size_t v = 0; v < n; ++v) {
+    const auto first = rows.begin() + start[v], last = rows.begin() + start[v + 1];
+    std::sort(first, last);
+    pattern.inner.insert(pattern.inner.end(), first, std::unique(first, last));
+    pattern.outer[v + 1] = static_cast<int>(pattern.inner.size());
+  }
+  return pattern;
+}
+
+/// The compressed matrix of `pattern` and `values` (copied: the pattern's vectors are scratch).
+Eigen::SparseMatrix<double> compressed_matrix(const Fem_pattern& pattern, const std::vector<double>& values) {
+  const auto n = static_cast<Eigen::Index>(pattern.outer.size() - 1);
+  return Eigen::SparseMatrix<double>(Eigen::Map<const Eigen::SparseMatrix<double>>(
+      n, n, static_cast<Eigen::Index>(values.size()), pattern.outer.data(), pattern.inner.data(), values.data()));
+}
+
 }  // namespace
 
 Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh) {
-  const Eigen::Index n = static_cast<Eigen::Index>(mesh.number_of_vertices());
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(mesh.number_of_faces() * 9);
+  const Fem_pattern pattern = fem_pattern(mesh, false);
+  std::vector<double> values(pattern.inner.size(), -0.0);
   for (const auto& t : mesh.triangles) {
     // The angle at corner c is opposite the edge (c+1, c+2): cot = (u.v) / |u x v|.
     const double twice_area =
@@ -37,36 +99,31 @@ Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh) {
       const Vec3 u = sub(mesh.points[i], mesh.points[t[c]]);
       const Vec3 v = sub(mesh.points[j], mesh.points[t[c]]);
       const double half_cot = 0.5 * dot(u, v) / twice_area;
-      triplets.emplace_back(i, j, -half_cot);
-      triplets.emplace_back(j, i, -half_cot);
-      triplets.emplace_back(i, i, half_cot);
-      triplets.emplace_back(j, j, half_cot);
+      values[pattern.slot(i, j)] += -half_cot;
+      values[pattern.slot(j, i)] += -half_cot;
+      values[pattern.slot(i, i)] += half_cot;
+      values[pattern.slot(j, j)] += half_cot;
     }
   }
-  Eigen::SparseMatrix<double> stiffness(n, n);
-  stiffness.setFromTriplets(triplets.begin(), triplets.end());
-  return stiffness;
+  return compressed_matrix(pattern, values);
 }
 
 Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped) {
-  const Eigen::Index n = static_cast<Eigen::Index>(mesh.number_of_vertices());
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(mesh.number_of_faces() * (lumped ? 3 : 9));
+  const Fem_pattern pattern = fem_pattern(mesh, lumped);
+  std::vector<double> values(pattern.inner.size(), -0.0);
   for (const auto& t : mesh.triangles) {
     const double area = triangle_area(mesh, t);
     for (int c = 0; c < 3; ++c) {
       if (lumped) {
-        triplets.emplace_back(t[c], t[c], area / 3.0);
+        values[pattern.slot(t[c], t[c])] += area / 3.0;
       } else {
-        triplets.emplace_back(t[c], t[c], area / 6.0);
-        triplets.emplace_back(t[c], t[(c + 1) % 3], area / 12.0);
-        triplets.emplace_back(t[(c + 1) % 3], t[c], area / 12.0);
+        values[pattern.slot(t[c], t[c])] += area / 6.0;
+        values[pattern.slot(t[c], t[(c + 1) % 3])] += area / 12.0;
+        values[pattern.slot(t[(c + 1) % 3], t[c])] += area / 12.0;
       }
     }
   }
-  Eigen::SparseMatrix<double> mass(n, n);
-  mass.setFromTriplets(triplets.begin(), triplets.end());
-  return mass;
+  return compressed_matrix(pattern, values);
 }
 
 double surface_area(const Triangle_arrays& mesh) {

@@ -11,7 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <vector>
 
 using namespace isomatch;
 
@@ -43,7 +45,80 @@ double sphere_relative_error(const Spectrum& s) {
   return worst;
 }
 
+/// The assembly through Eigen's triplets that fem_matrices.cpp replaced, kept as its cross-check.
+Eigen::SparseMatrix<double> triplet_matrix(const internal::Triangle_arrays& mesh, bool stiffness, bool lumped) {
+  using Vec = Eigen::Vector3d;
+  auto point = [&](std::uint32_t v) { return Vec(mesh.points[v][0], mesh.points[v][1], mesh.points[v][2]); };
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (const auto& t : mesh.triangles) {
+    const double twice_area = std::sqrt((point(t[1]) - point(t[0])).cross(point(t[2]) - point(t[0])).squaredNorm());
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t i = t[(c + 1) % 3], j = t[(c + 2) % 3];
+      if (stiffness) {
+        const Vec u = point(i) - point(t[c]), v = point(j) - point(t[c]);
+        const double half_cot = 0.5 * u.dot(v) / twice_area;
+        triplets.emplace_back(i, j, -half_cot);
+        triplets.emplace_back(j, i, -half_cot);
+        triplets.emplace_back(i, i, half_cot);
+        triplets.emplace_back(j, j, half_cot);
+      } else if (lumped) {
+        triplets.emplace_back(t[c], t[c], 0.5 * twice_area / 3.0);
+      } else {
+        triplets.emplace_back(t[c], t[c], 0.5 * twice_area / 6.0);
+        triplets.emplace_back(t[c], t[(c + 1) % 3], 0.5 * twice_area / 12.0);
+        triplets.emplace_back(t[(c + 1) % 3], t[c], 0.5 * twice_area / 12.0);
+      }
+    }
+  }
+  const auto n = static_cast<Eigen::Index>(mesh.number_of_vertices());
+  Eigen::SparseMatrix<double> matrix(n, n);
+  matrix.setFromTriplets(triplets.begin(), triplets.end());
+  return matrix;
+}
+
+/// Same pattern, layout and value bits (the sign of zero included).
+bool identical(const Eigen::SparseMatrix<double>& a, const Eigen::SparseMatrix<double>& b) {
+  if (!a.isCompressed() || !b.isCompressed() || a.rows() != b.rows() || a.nonZeros() != b.nonZeros()) return false;
+  const std::size_t nnz = static_cast<std::size_t>(a.nonZeros());
+  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + nnz, b.innerIndexPtr()) &&
+         std::memcmp(a.valuePtr(), b.valuePtr(), nnz * sizeof(double)) == 0;
+}
+
 }  // namespace
+
+BOOST_AUTO_TEST_CASE(fem_assembly_equals_the_triplet_assembly_bit_for_bit) {
+  // Integer coordinates make every contribution exact up to one correctly rounded sqrt and
+  // division, so both assemblies compute the same contributions whatever the compiler contracts,
+  // and only the order of the sums can differ. A bumpy grid with random diagonals (valences 4 to
+  // 8, boundary edges with one opposite angle), its triangles shuffled, and a small mesh with a
+  // right angle (a cotangent of +-0) and a vertex in no triangle (an empty column).
+  std::mt19937 rng(5);
+  internal::Triangle_arrays grid;
+  const int side = 24;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) grid.points.push_back({double(2 * x), double(2 * y), double(rng() % 4)});
+  for (int y = 0; y + 1 < side; ++y)
+    for (int x = 0; x + 1 < side; ++x) {
+      const std::uint32_t a = y * side + x, b = a + 1, c = a + side, d = c + 1;
+      if (rng() % 2) {
+        grid.triangles.push_back({a, b, d});
+        grid.triangles.push_back({a, d, c});
+      } else {
+        grid.triangles.push_back({a, b, c});
+        grid.triangles.push_back({b, d, c});
+      }
+    }
+  std::shuffle(grid.triangles.begin(), grid.triangles.end(), rng);
+  internal::Triangle_arrays small;
+  small.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {5, 5, 5}, {1, 1, 2}, {3, -1, 2}};
+  small.triangles = {{4, 2, 1}, {0, 1, 2}, {5, 1, 0}};
+  for (const internal::Triangle_arrays* mesh : {&grid, &small}) {
+    BOOST_TEST(identical(internal::cotangent_stiffness(*mesh), triplet_matrix(*mesh, true, false)));
+    for (bool lumped : {false, true})
+      BOOST_TEST(identical(internal::mass_matrix(*mesh, lumped), triplet_matrix(*mesh, false, lumped)));
+  }
+}
 
 BOOST_AUTO_TEST_CASE(fem_matrices_invariants) {
   const Mesh mesh = make_torus(2.0, 0.7, 40, 20);

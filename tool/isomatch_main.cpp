@@ -6,6 +6,10 @@
 #include <cstring>
 #include <iostream>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace {
 
 using isomatch::tool::Command;
@@ -64,6 +68,16 @@ void print_usage(std::ostream& out) {
 
 int main(int argc, char** argv) {
   using namespace isomatch::tool;
+#if defined(__GLIBC__)
+  // A mesh's matrices, factors and bases (megabytes to tens of megabytes each) are allocated and
+  // freed several times per mesh. By default glibc gives every such block back to the kernel when
+  // it is freed, and the next one page-faults afresh: that was 15 % of `spectrum michael0 --k 11`
+  // and 10 % of `describe michael0`. Freed blocks up to 32 MB (glibc's largest threshold; the
+  // Krylov basis is 30 MB) now stay in the heap for the next one, at the same peak memory within
+  // 1 MB for describe (doc/results.md).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     print_usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? exit_usage_error : exit_success;
