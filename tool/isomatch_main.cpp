@@ -3,11 +3,15 @@
 
 #include <isomatch/exceptions.h>
 
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iostream>
+#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <unistd.h>
 #endif
 
 namespace {
@@ -64,11 +68,32 @@ void print_usage(std::ostream& out) {
   out << "\nexit codes: 0 success, 1 bad input file, 2 usage error, 3 solver failure, 4 internal error\n";
 }
 
+#if defined(__GLIBC__)
+/// Runs the tool again with glibc's transparent huge pages for the heap (the tunable
+/// glibc.malloc.hugetlb=1, which glibc reads only at start), when the kernel gives them on
+/// request only ("madvise", the usual default) and the caller has not chosen. The sparse
+/// triangular solves and the factorizations walk tens of megabytes, and with 4 KB pages the TLB
+/// and the page faults cost a fifth of `spectrum michael0 --k 11` (0.57 -> 0.45 s, and 0.29 ->
+/// 0.21 s on cat7; doc/results.md). Returns if anything fails; the tool then runs as it is.
+void rerun_with_huge_pages(char** argv) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
+  std::string mode;
+  std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), mode);
+  if (mode.find("[madvise]") == std::string::npos) return;
+  const std::string value = tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1"
+                                                  : std::string("glibc.malloc.hugetlb=1");
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace isomatch::tool;
 #if defined(__GLIBC__)
+  rerun_with_huge_pages(argv);
   // A mesh's matrices, factors and bases (megabytes to tens of megabytes each) are allocated and
   // freed several times per mesh. By default glibc gives every such block back to the kernel when
   // it is freed, and the next one page-faults afresh: that was 15 % of `spectrum michael0 --k 11`
