@@ -93,7 +93,10 @@ void rerun_with_huge_pages(char** argv) {
 int main(int argc, char** argv) {
   using namespace isomatch::tool;
 #if defined(__GLIBC__)
-  rerun_with_huge_pages(argv);
+  // Not for index: with one mesh per core the two cores share the memory bus, and huge pages
+  // gained nothing there (TOSCA, --jobs 2: 27.2 s without, 27.4 s with) but 46 MB of peak memory
+  // (278 against 324 MB).
+  if (argc < 2 || std::strcmp(argv[1], "index") != 0) rerun_with_huge_pages(argv);
   // A mesh's matrices, factors and bases (megabytes to tens of megabytes each) are allocated and
   // freed several times per mesh. By default glibc gives every such block back to the kernel when
   // it is freed, and the next one page-faults afresh: that was 15 % of `spectrum michael0 --k 11`
