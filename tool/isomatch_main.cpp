@@ -73,8 +73,8 @@ void print_usage(std::ostream& out) {
 /// glibc.malloc.hugetlb=1, which glibc reads only at start), when the kernel gives them on
 /// request only ("madvise", the usual default) and the caller has not chosen. The sparse
 /// triangular solves and the factorizations walk tens of megabytes, and with 4 KB pages the TLB
-/// and the page faults cost a fifth of `spectrum michael0 --k 11` (0.57 -> 0.45 s, and 0.29 ->
-/// 0.21 s on cat7; doc/results.md). Returns if anything fails; the tool then runs as it is.
+/// misses cost about 15 % of `spectrum michael0 --k 11` (median 0.584 -> 0.497 s; cat7 0.290 ->
+/// 0.253 s; doc/results.md). Returns if anything fails; the tool then runs as it is.
 void rerun_with_huge_pages(char** argv) {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
