@@ -270,8 +270,9 @@ void bind_esig(py::module_& m) {
       }, py::arg("mesh"), py::arg("esig_surface_points") = defaults.esig_surface_points,
       py::arg("esig_use_mesh_vertices") = defaults.esig_use_mesh_vertices,
       py::arg("esig_neighbors") = defaults.esig_neighbors, py::arg("random_seed") = defaults.random_seed,
-      "The eSIG of a mesh (isomatch::build_esig), by default as the descriptor pipeline builds it.\n"
-      "Raises ParameterError for settings out of range.");
+      "The eSIG of a mesh (isomatch::build_esig), by default the graph the descriptor pipeline builds\n"
+      "(the pipeline keeps only each vertex's nearest node; here every vertex keeps the links that\n"
+      "geodesic_distances() from a vertex needs). Raises ParameterError for settings out of range.");
 }
 
 }  // namespace
