@@ -776,8 +776,8 @@ void connect_nodes(const std::vector<std::vector<Candidate_edge>>& candidates,
 /// owner of the node, the segment to the node) is at most surface_stretch |v - p| +
 /// surface_slack r of the node; v links to its `links` nearest candidates in space, nearest
 /// first (the first is the same for any `links`: the pairs (distance, node) are ordered the
-/// same way for the partial sort). Vertices of one owner cell share the search from that owner, up to twice the median radius
-/// (which holds about 4k nodes).
+/// same way for the partial sort). Vertices of one owner cell share the search from that
+/// owner, up to twice the median radius (which holds about 4k nodes).
 void link_vertices(const internal::Triangle_arrays& mesh, const Node_owners& owners, const Owner_cells& cells,
                    const Weighted_graph& owner_edges, std::size_t links, int threads, Esig_graph& graph) {
   const std::size_t nv = mesh.number_of_vertices();

@@ -85,10 +85,7 @@ Eigen::SparseMatrix<double> compressed_matrix(const Fem_pattern& pattern, const 
       n, n, static_cast<Eigen::Index>(values.size()), pattern.outer.data(), pattern.inner.data(), values.data()));
 }
 
-}  // namespace
-
-Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh) {
-  const Fem_pattern pattern = fem_pattern(mesh, false);
+Eigen::SparseMatrix<double> stiffness_on(const Fem_pattern& pattern, const Triangle_arrays& mesh) {
   std::vector<double> values(pattern.inner.size(), -0.0);
   for (const auto& t : mesh.triangles) {
     // The angle at corner c is opposite the edge (c+1, c+2): cot = (u.v) / |u x v|.
@@ -108,8 +105,8 @@ Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh) {
   return compressed_matrix(pattern, values);
 }
 
-Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped) {
-  const Fem_pattern pattern = fem_pattern(mesh, lumped);
+/// `pattern` is fem_pattern(mesh, lumped).
+Eigen::SparseMatrix<double> mass_on(const Fem_pattern& pattern, const Triangle_arrays& mesh, bool lumped) {
   std::vector<double> values(pattern.inner.size(), -0.0);
   for (const auto& t : mesh.triangles) {
     const double area = triangle_area(mesh, t);
@@ -124,6 +121,26 @@ Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped
     }
   }
   return compressed_matrix(pattern, values);
+}
+
+}  // namespace
+
+Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh) {
+  return stiffness_on(fem_pattern(mesh, false), mesh);
+}
+
+Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped) {
+  return mass_on(fem_pattern(mesh, lumped), mesh, lumped);
+}
+
+Fem_matrices fem_matrices(const Triangle_arrays& mesh, bool lumped) {
+  // The consistent mass matrix has the stiffness matrix's pattern (every vertex and its
+  // triangles' other vertices): it is computed once for both.
+  const Fem_pattern pattern = fem_pattern(mesh, false);
+  Fem_matrices matrices;
+  matrices.stiffness = stiffness_on(pattern, mesh);
+  matrices.mass = lumped ? mass_matrix(mesh, true) : mass_on(pattern, mesh, false);
+  return matrices;
 }
 
 double surface_area(const Triangle_arrays& mesh) {

@@ -297,9 +297,11 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");
-  const Sparse stiffness = cotangent_stiffness(mesh);  // scale-invariant
+  Fem_matrices fem = fem_matrices(mesh, options.lumped_mass);
+  const Sparse stiffness = std::move(fem.stiffness);  // scale-invariant
   // Working on the unit-area mesh: B/area, eigenvalues area * lambda.
-  const Sparse unit_mass = mass_matrix(mesh, options.lumped_mass) / area;
+  fem.mass /= area;
+  const Sparse unit_mass = std::move(fem.mass);
   for (Eigen::Index i = 0; i < stiffness.outerSize(); ++i)
     for (Sparse::InnerIterator it(stiffness, i); it; ++it)
       if (!std::isfinite(it.value()))

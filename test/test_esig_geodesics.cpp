@@ -414,7 +414,8 @@ BOOST_AUTO_TEST_CASE(deterministic_for_a_seed) {
 
 BOOST_AUTO_TEST_CASE(fewer_vertex_links_keep_the_nearest_nodes) {
   // What the descriptor pipeline builds (vertex_links = 1) maps every vertex to the node the full
-  // links put first, and k links are the first k of the full ones (fewer when fewer are within reach); the graph itself is the same.
+  // links put first, and k links are the first k of the full ones (fewer when fewer are within
+  // reach); the graph itself is the same.
   const Mesh mesh = make_icosphere(4);
   const auto np = parameters::esig_surface_points(800);
   const Esig_graph all = build_esig(mesh, np);

@@ -115,8 +115,12 @@ BOOST_AUTO_TEST_CASE(fem_assembly_equals_the_triplet_assembly_bit_for_bit) {
   small.triangles = {{4, 2, 1}, {0, 1, 2}, {5, 1, 0}};
   for (const internal::Triangle_arrays* mesh : {&grid, &small}) {
     BOOST_TEST(identical(internal::cotangent_stiffness(*mesh), triplet_matrix(*mesh, true, false)));
-    for (bool lumped : {false, true})
+    for (bool lumped : {false, true}) {
       BOOST_TEST(identical(internal::mass_matrix(*mesh, lumped), triplet_matrix(*mesh, false, lumped)));
+      const internal::Fem_matrices both = internal::fem_matrices(*mesh, lumped);
+      BOOST_TEST(identical(both.stiffness, triplet_matrix(*mesh, true, false)));
+      BOOST_TEST(identical(both.mass, triplet_matrix(*mesh, false, lumped)));
+    }
   }
 }
 

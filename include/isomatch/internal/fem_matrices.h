@@ -19,6 +19,16 @@ Eigen::SparseMatrix<double> cotangent_stiffness(const Triangle_arrays& mesh);
 /// third of those areas. Both sum to the surface area.
 Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped);
 
+/// Both matrices of the spectrum.
+struct Fem_matrices {
+  Eigen::SparseMatrix<double> stiffness;  ///< cotangent_stiffness()
+  Eigen::SparseMatrix<double> mass;       ///< mass_matrix()
+};
+
+/// cotangent_stiffness(mesh) and mass_matrix(mesh, lumped), the same bits, with the sparsity
+/// pattern they share (consistent mass) built once.
+Fem_matrices fem_matrices(const Triangle_arrays& mesh, bool lumped);
+
 /// Total surface area.
 double surface_area(const Triangle_arrays& mesh);
 
