@@ -225,6 +225,23 @@ void keep_ritz_vectors(Basis& basis, Eigen::Index applied, const Eigen::Ref<cons
   }
 }
 
+/// The converged Ritz vectors V S as the result's n x wanted matrix, without a second n x wanted
+/// matrix next to the whole basis (it had been 8.8 MB of describe michael0's peak memory): V S
+/// is formed in the basis (keep_ritz_vectors, the same bits as the product), its rows are packed
+/// to the front of the storage and the storage shrunk (realloc, in place) before the copy out.
+Eigen::MatrixXd ritz_vectors(Basis&& basis, Eigen::Index applied, const Eigen::Ref<const Eigen::MatrixXd>& s) {
+  keep_ritz_vectors(basis, applied, s);
+  const Eigen::Index n = basis.rows(), stride = basis.cols(), wanted = s.cols();
+  double* data = basis.data();
+  // Row i moves from i * stride to i * wanted: backwards in memory, so a forward copy is safe.
+  for (Eigen::Index i = 1; i < n; ++i) std::copy_n(data + i * stride, wanted, data + i * wanted);
+  basis.conservativeResize((n * wanted + stride - 1) / stride, stride);
+  Eigen::MatrixXd vectors =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(basis.data(), n, wanted);
+  basis.resize(0, 0);
+  return vectors;
+}
+
 }  // namespace
 
 void solve_lower_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x) {
@@ -318,7 +335,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
       ++converged;
     if (converged == wanted) {
       result.values = theta.head(wanted);
-      result.vectors.noalias() = basis.leftCols(applied) * s.leftCols(wanted);  // no n x wanted temporary
+      result.vectors = ritz_vectors(std::move(basis), applied, s.leftCols(wanted));
       return result;
     }
     if (applied + b <= max_basis) {

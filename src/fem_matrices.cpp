@@ -149,14 +149,21 @@ double surface_area(const Triangle_arrays& mesh) {
   return area;
 }
 
+Eigen::SparseMatrix<double> permuted_symmetric(const Eigen::SparseMatrix<double>& matrix,
+                                               const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>& p) {
+  Eigen::SparseMatrix<double> permuted;
+  permuted = matrix.twistedBy(p);
+  // The transpose of a symmetric matrix is itself; Eigen assigns it column by column of the
+  // source's rows, which leaves every column's rows in increasing order.
+  return permuted.transpose();
+}
+
 int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
-                      double tau, const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>* ordering) {
+                      double tau, bool preordered) {
   using Sparse = Eigen::SparseMatrix<double>;
   Eigen::VectorXd pivots;
-  if (ordering) {
-    Sparse permuted;
-    permuted = Sparse(stiffness - tau * mass).twistedBy(*ordering);
-    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(permuted);
+  if (preordered) {
+    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(stiffness - tau * mass);
     if (ldlt.info() != Eigen::Success) return -1;
     pivots = ldlt.vectorD();
   } else {

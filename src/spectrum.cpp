@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -105,14 +106,14 @@ constexpr double missed_eigenvalue_margin = 1e-8;
 /// True when Sylvester's law of inertia shows that no eigenvalue below the k-th found one (by
 /// the margin of the search) is missing from `nu` (nu = 1 / (lambda - sigma), descending, on the
 /// unit-area mesh); false when it shows one is, or cannot tell (the search decides then).
-bool inertia_confirms_found(const Sparse& stiffness, const Sparse& unit_mass, const Cholesky& cholesky,
-                            const Eigen::VectorXd& nu, int k) {
+bool inertia_confirms_found(const Sparse& permuted_stiffness, const Sparse& permuted_mass, const Eigen::VectorXd& nu,
+                            int k) {
   const double tau = unit_area_shift + 1.0 / (nu(k - 1) * (1 + missed_eigenvalue_margin));
   int found_below = 0;
   for (Eigen::Index i = 0; i < nu.size(); ++i)
     if (1.0 / nu(i) + unit_area_shift < tau) ++found_below;
   // The Cholesky factorization's ordering fits S - tau B as well (same pattern).
-  return eigenvalues_below(stiffness, unit_mass, tau, &cholesky.permutationP()) == found_below;
+  return eigenvalues_below(permuted_stiffness, permuted_mass, tau, true) == found_below;
 }
 
 void fix_signs(Eigen::MatrixXd& functions) {
@@ -150,13 +151,13 @@ struct Ritz_pairs {
 /// largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k for k = 5 and 0.64 nu_k for
 /// k = 11 on michael0), and the check ends there. Only a candidate above half of nu_k is searched
 /// again at full accuracy, which gives exactly the eigenpair the full search alone gives.
-void recover_missed_copies(const Sparse& stiffness, const Sparse& unit_mass, const Cholesky& cholesky,
+void recover_missed_copies(const Sparse& permuted_stiffness, const Sparse& permuted_mass,
                            const Shift_invert_operator& op, int k, const Spectrum_options& options, Ritz_pairs& pairs,
                            Spectrum& spectrum) {
   Eigen::VectorXd& nu = pairs.nu;
   Eigen::MatrixXd& g = pairs.g;
   const Eigen::Index n = op.rows();
-  if (inertia_confirms_found(stiffness, unit_mass, cholesky, nu, k)) return;
+  if (inertia_confirms_found(permuted_stiffness, permuted_mass, nu, k)) return;
   Spectrum_options screening = options;
   screening.tolerance = std::max(options.tolerance, 1e-4);
   for (int round = 0; round < k; ++round) {
@@ -259,16 +260,23 @@ Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pa
 }
 
 /// The k smallest eigenpairs of S f = lambda B f on the unit-area mesh by shift-invert Lanczos.
-Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k, const Spectrum_options& options) {
-  const Eigen::Index n = stiffness.rows();
+/// `unit` (S and B) is left permuted by the Cholesky factorization's ordering.
+Spectrum sparse_spectrum(Fem_matrices& unit, int k, const Spectrum_options& options) {
+  const Eigen::Index n = unit.stiffness.rows();
   Spectrum spectrum;
   // The shifted matrix is a temporary: the factor is all that is kept of it.
-  const Cholesky cholesky(Sparse(stiffness - unit_area_shift * unit_mass));
+  const Cholesky cholesky(Sparse(unit.stiffness - unit_area_shift * unit.mass));
   if (cholesky.info() != Eigen::Success)
     throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
                        "(the mesh may have badly shaped triangles)");
-  Sparse permuted_mass;
-  permuted_mass = unit_mass.twistedBy(cholesky.permutationP());
+  // Only P S P^T and P B P^T are used from here on (the operator; the inertia count, which
+  // factors them in that order): they replace S and B rather than living next to them through
+  // the solve (4.4 MB of describe michael0's peak memory).
+  for (Sparse* matrix : {&unit.stiffness, &unit.mass}) {
+    Sparse permuted = permuted_symmetric(*matrix, cholesky.permutationP());
+    matrix->swap(permuted);  // Eigen 3.4's SparseMatrix has no move assignment
+  }
+  const Sparse& permuted_mass = unit.mass;
   // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
   require_diagonal_first(cholesky.matrixL().nestedExpression());
   Shift_invert_operator op(cholesky, permuted_mass);
@@ -276,7 +284,7 @@ Spectrum sparse_spectrum(const Sparse& stiffness, const Sparse& unit_mass, int k
   Ritz_pairs pairs = options.eigensolver == Eigensolver::block_lanczos && block_basis(k) + lanczos_block_size <= n
                          ? block_ritz_pairs(cholesky, permuted_mass, k, options, spectrum)
                          : spectra_ritz_pairs(op, k, options, spectrum);
-  recover_missed_copies(stiffness, unit_mass, cholesky, op, k, options, pairs, spectrum);
+  recover_missed_copies(unit.stiffness, permuted_mass, op, k, options, pairs, spectrum);
 
   spectrum.eigenvalues.resize(k);
   for (int i = 0; i < k; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
@@ -297,19 +305,19 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");
-  Fem_matrices fem = fem_matrices(mesh, options.lumped_mass);
-  const Sparse stiffness = std::move(fem.stiffness);  // scale-invariant
-  // Working on the unit-area mesh: B/area, eigenvalues area * lambda.
-  fem.mass /= area;
-  const Sparse unit_mass = std::move(fem.mass);
-  for (Eigen::Index i = 0; i < stiffness.outerSize(); ++i)
-    for (Sparse::InnerIterator it(stiffness, i); it; ++it)
+  // References, not copies: Eigen 3.4's SparseMatrix has no move constructor, and a copy of the
+  // two matrices was 8.8 MB of describe michael0's peak memory.
+  // Working on the unit-area mesh: S (scale-invariant), B/area, eigenvalues area * lambda.
+  Fem_matrices unit = fem_matrices(mesh, options.lumped_mass);
+  unit.mass /= area;
+  for (Eigen::Index i = 0; i < unit.stiffness.outerSize(); ++i)
+    for (Sparse::InnerIterator it(unit.stiffness, i); it; ++it)
       if (!std::isfinite(it.value()))
         throw Invalid_mesh_error("mesh: non-finite cotangent weight at vertex " + std::to_string(it.row()) +
                                  " (degenerate triangle)");
 
-  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(stiffness, unit_mass, k)
-                                             : sparse_spectrum(stiffness, unit_mass, k, options);
+  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(unit.stiffness, unit.mass, k)
+                                             : sparse_spectrum(unit, k, options);
   // Back to the mesh's own scale: lambda / area, f / sqrt(area).
   for (double& lambda : spectrum.eigenvalues) lambda /= area;
   spectrum.eigenfunctions /= std::sqrt(area);

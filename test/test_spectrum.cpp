@@ -218,12 +218,20 @@ BOOST_AUTO_TEST_CASE(inertia_counts_eigenvalues_below_a_shift) {
   // The count with a given fill-reducing ordering (the spectrum's Cholesky one) is the same.
   const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> cholesky(
       Eigen::SparseMatrix<double>(stiffness + mass));
+  const Eigen::SparseMatrix<double> permuted_stiffness = internal::permuted_symmetric(stiffness, cholesky.permutationP());
+  const Eigen::SparseMatrix<double> permuted_mass = internal::permuted_symmetric(mass, cholesky.permutationP());
+  // P S P^T exactly, every column's rows increasing.
+  const Eigen::MatrixXd p = Eigen::MatrixXd(cholesky.permutationP());
+  BOOST_TEST((Eigen::MatrixXd(permuted_stiffness) == p * Eigen::MatrixXd(stiffness) * p.transpose()));
+  for (Eigen::Index c = 0; c < permuted_stiffness.outerSize(); ++c)
+    for (int e = permuted_stiffness.outerIndexPtr()[c] + 1; e < permuted_stiffness.outerIndexPtr()[c + 1]; ++e)
+      BOOST_TEST(permuted_stiffness.innerIndexPtr()[e - 1] < permuted_stiffness.innerIndexPtr()[e]);
   int checked = 0;
   for (Eigen::Index i = 0; i + 1 < 40; ++i) {
     if (lambda(i + 1) - lambda(i) < 1e-6 * lambda(i + 1)) continue;  // inside a multiplet
     const double tau = 0.5 * (lambda(i) + lambda(i + 1));
     BOOST_TEST(internal::eigenvalues_below(stiffness, mass, tau) == i + 1);
-    BOOST_TEST(internal::eigenvalues_below(stiffness, mass, tau, &cholesky.permutationP()) == i + 1);
+    BOOST_TEST(internal::eigenvalues_below(permuted_stiffness, permuted_mass, tau, true) == i + 1);
     ++checked;
   }
   BOOST_TEST(checked > 15);

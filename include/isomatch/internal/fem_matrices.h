@@ -32,15 +32,19 @@ Fem_matrices fem_matrices(const Triangle_arrays& mesh, bool lumped);
 /// Total surface area.
 double surface_area(const Triangle_arrays& mesh);
 
+/// P M P^T of a symmetric matrix, with the rows of every column in increasing order (Eigen's
+/// twistedBy leaves them in the order of the source, which sparse sums do not accept).
+Eigen::SparseMatrix<double> permuted_symmetric(const Eigen::SparseMatrix<double>& matrix,
+                                               const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>& p);
+
 /// How many eigenvalues of S f = lambda B f (S symmetric, B symmetric positive definite) lie
 /// below tau, by Sylvester's law of inertia: the negative pivots of the LDL^T factorization of
 /// S - tau B. -1 when the factorization fails or a pivot is too close to zero (relative 1e-10)
-/// for its sign to be sure, i.e. when tau is (nearly) an eigenvalue. `ordering`, if given, is a
-/// fill-reducing permutation of the matrices' common pattern (a Cholesky factorization's P) used
-/// instead of computing one; the count does not depend on it.
+/// for its sign to be sure, i.e. when tau is (nearly) an eigenvalue. `preordered`: S and B are
+/// already in a fill-reducing order (permuted_symmetric() by a Cholesky factorization's P) and
+/// are factored in that order instead of one computed here; the count does not depend on it.
 int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
-                      double tau,
-                      const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>* ordering = nullptr);
+                      double tau, bool preordered = false);
 
 }  // namespace internal
 }  // namespace isomatch
