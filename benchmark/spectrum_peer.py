@@ -4,7 +4,9 @@
 For each mesh: the peer is scipy's shift-invert `eigsh` on the same linear-FEM cotangent stiffness
 and consistent mass matrix as isomatch (what LaPy's Solver.eigs does: splu of S - sigma B, then
 eigsh with that inverse), on the mesh scaled to unit area with isomatch's shift sigma = -0.01.
-The peer's time is the solve alone (factorization + eigsh), not reading or assembly. isomatch is
+The peer's time is the solve alone (factorization + eigsh), not reading or assembly; it is timed
+twice, with the eigenvectors (the reference of the ratios) and without (`isomatch spectrum` prints
+eigenvalues only and computes no eigenfunction beyond the constant one). isomatch is
 timed as whole processes, reading included: `isomatch spectrum MESH --k K` and
 `isomatch describe MESH`. The three timings are interleaved, repeated, and the medians reported;
 the ratios (isomatch / peer) are what to compare across machines and days.
@@ -117,12 +119,13 @@ def fem_matrices(points, triangles):
     return stiffness, mass, area.sum()
 
 
-def peer_solve(stiffness, unit_mass, k):
-    """LaPy's Solver.eigs: splu of S - sigma B, eigsh in shift-invert mode with it."""
+def peer_solve(stiffness, unit_mass, k, vectors=True):
+    """LaPy's Solver.eigs: splu of S - sigma B, eigsh in shift-invert mode with it; with
+    vectors=False the eigenvalues alone (what `isomatch spectrum` prints and computes)."""
     lu = splu((stiffness - SHIFT * unit_mass).tocsc())
     op_inv = LinearOperator(matvec=lu.solve, shape=stiffness.shape, dtype=stiffness.dtype)
-    values, _ = eigsh(stiffness, k, unit_mass, sigma=SHIFT, OPinv=op_inv)
-    return np.sort(values)
+    found = eigsh(stiffness, k, unit_mass, sigma=SHIFT, OPinv=op_inv, return_eigenvectors=vectors)
+    return np.sort(found[0] if vectors else found)
 
 
 def run_seconds(command):
@@ -151,6 +154,7 @@ def main():
         stiffness, mass, area = fem_matrices(points, triangles)
         unit_mass = mass / area
         peer = []
+        peer_values_only = []
         ours = {name: [] for name, _ in builds}
         describe = {name: [] for name, _ in builds}
         stages = {name: [] for name, _ in builds}
@@ -160,6 +164,9 @@ def main():
                 start = time.perf_counter()
                 peer_values = peer_solve(stiffness, unit_mass, args.k)
                 peer.append(time.perf_counter() - start)
+                start = time.perf_counter()
+                peer_solve(stiffness, unit_mass, args.k, vectors=False)
+                peer_values_only.append(time.perf_counter() - start)
                 for name, executable in builds:
                     seconds, out = run_seconds([executable, "spectrum", path, "--k", str(args.k), "--json"])
                     ours[name].append(seconds)
@@ -173,6 +180,8 @@ def main():
         print(f"{os.path.basename(path)}: {points.shape[0]} vertices, {triangles.shape[0]} faces, "
               f"median of {args.repeats}")
         print(f"  scipy eigsh solve (k={args.k})     {peer_median:7.3f} s   1.00x")
+        values_only_median = statistics.median(peer_values_only)
+        print(f"  scipy eigsh, eigenvalues only   {values_only_median:7.3f} s   {values_only_median / peer_median:.2f}x")
         for name, executable in builds:
             values = our_values[name]
             if values.size != peer_values.size:
@@ -180,8 +189,8 @@ def main():
             difference = np.max(np.abs(values[1:] - peer_values[1:]) / np.abs(peer_values[1:]))
             median = statistics.median(ours[name])
             print(f"  {name} spectrum --k {args.k:<3}        {median:7.3f} s   {median / peer_median:.2f}x   "
-                  f"(process, reading included; max rel. difference of lambda_2..{args.k} to the peer: "
-                  f"{difference:.1e})")
+                  f"({median / values_only_median:.2f}x of the eigenvalues-only solve; process, reading included; "
+                  f"max rel. difference of lambda_2..{args.k} to the peer: {difference:.1e})")
             if describe[name]:
                 split = {key: statistics.median(s[key] for s in stages[name]) for key in stages[name][0]}
                 median = statistics.median(describe[name])

@@ -182,10 +182,11 @@ void bind_reading_and_spectrum(py::module_& m) {
         // Views into the Spectrum, which the capsule owns: no copy of the eigenfunctions.
         const auto count = static_cast<py::ssize_t>(s->eigenvalues.size());
         const auto rows = static_cast<py::ssize_t>(s->eigenfunctions.rows());
+        const auto columns = static_cast<py::ssize_t>(s->eigenfunctions.cols());
         const auto size = static_cast<py::ssize_t>(sizeof(double));
         py::array eigenvalues(py::dtype::of<double>(), std::vector<py::ssize_t>{count}, std::vector<py::ssize_t>{size},
                               s->eigenvalues.data(), owner);
-        py::array eigenfunctions(py::dtype::of<double>(), std::vector<py::ssize_t>{rows, count},
+        py::array eigenfunctions(py::dtype::of<double>(), std::vector<py::ssize_t>{rows, columns},
                                  std::vector<py::ssize_t>{size, rows * size}, s->eigenfunctions.data(), owner);
         return py::make_tuple(eigenvalues, eigenfunctions);
       }, py::arg("mesh"), py::arg("k") = 11, py::arg("lumped") = false,

@@ -328,14 +328,22 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ritz(projected.topLeftCorner(applied, applied));
     const Eigen::VectorXd theta = ritz.eigenvalues().reverse();
     const Eigen::MatrixXd s = ritz.eigenvectors().rowwise().reverse();
+    const auto is_converged = [&](int i) {
+      const double scale = std::max(smallest_scale, std::abs(theta(i)));
+      const double residual = (coupling * s.block(applied - b, i, b, 1)).norm();
+      if (residual <= options.tolerance * scale) return true;
+      if (i < options.wanted_vectors || residual > std::sqrt(options.tolerance) * scale) return false;
+      double gap = std::numeric_limits<double>::infinity();
+      if (i > 0) gap = theta(i - 1) - theta(i);
+      if (i + 1 < applied) gap = std::min(gap, theta(i) - theta(i + 1));
+      return residual * residual <= options.tolerance * scale * gap;
+    };
     int converged = 0;
-    while (converged < wanted &&
-           (coupling * s.block(applied - b, converged, b, 1)).norm() <=
-               options.tolerance * std::max(smallest_scale, std::abs(theta(converged))))
-      ++converged;
+    while (converged < wanted && is_converged(converged)) ++converged;
     if (converged == wanted) {
       result.values = theta.head(wanted);
-      result.vectors = ritz_vectors(std::move(basis), applied, s.leftCols(wanted));
+      result.vectors =
+          ritz_vectors(std::move(basis), applied, s.leftCols(std::min(wanted, options.wanted_vectors)));
       return result;
     }
     if (applied + b <= max_basis) {

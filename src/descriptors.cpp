@@ -170,11 +170,13 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   const Clock::time_point t0 = Clock::now();
   Spectrum_options spectrum = spectrum_options(p);
   // One solve for every use: the anchors take eigenfunctions 2..number_of_eigenfunctions
-  // (select_anchors() reads no further), the descriptor keeps stored_eigenvalues eigenvalues,
-  // a spectral distance takes distance_eigenfunctions.
+  // (select_anchors() reads no further), a spectral distance takes distance_eigenfunctions, and
+  // the descriptor keeps stored_eigenvalues eigenvalues, without their eigenfunctions.
   const bool spectral_distance = p.distance != Descriptor_distance::geodesic;
+  const int vertices = static_cast<int>(mesh.number_of_vertices());
+  spectrum.number_of_eigenvalues = std::min(eigenvalues_stored(p), vertices);
   spectrum.number_of_eigenfunctions =
-      std::min<int>(eigenvalues_stored(p), static_cast<int>(mesh.number_of_vertices()));
+      std::min(std::max(p.number_of_eigenfunctions, spectral_distance ? p.distance_eigenfunctions : 0), vertices);
   Esig_options esig = esig_options(p);
   // The pipeline maps a vertex to its nearest node and never measures from a vertex (anchors and
   // samples are nodes), so it keeps one link per vertex instead of 24 (15 MB fewer on michael0).

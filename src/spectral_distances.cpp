@@ -2,6 +2,7 @@
 
 #include <isomatch/exceptions.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace isomatch {
@@ -12,7 +13,8 @@ Eigen::MatrixXd spectral_embedding(const Triangle_arrays& mesh, const Spectrum& 
   if (options.distance == Descriptor_distance::geodesic)
     throw Parameter_error("spectral_embedding: the geodesic distance has no spectral embedding");
   const std::size_t available =
-      std::min<std::size_t>(spectrum.eigenvalues.size(), static_cast<std::size_t>(options.distance_eigenfunctions));
+      std::min({spectrum.eigenvalues.size(), static_cast<std::size_t>(spectrum.eigenfunctions.cols()),
+                static_cast<std::size_t>(options.distance_eigenfunctions)});
   if (available == 0) throw Invalid_mesh_error("mesh: the spectral distance needs eigenpairs, the spectrum has none");
   // lambda scales as 1 / area: an eigenvalue below 1e-8 / area is a zero eigenvalue of a
   // component up to the solver's round-off (measured about 1e-13 / area), while the smallest

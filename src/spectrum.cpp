@@ -124,12 +124,13 @@ void fix_signs(Eigen::MatrixXd& functions) {
   }
 }
 
-Spectrum dense_spectrum(const Sparse& stiffness, const Sparse& mass, int k) {
+/// The first m eigenvalues and k eigenfunctions (k <= m).
+Spectrum dense_spectrum(const Sparse& stiffness, const Sparse& mass, int m, int k) {
   const Eigen::MatrixXd dense_stiffness(stiffness), dense_mass(mass);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(dense_stiffness, dense_mass);
   if (solver.info() != Eigen::Success) throw Solver_error("mesh: the dense Laplace-Beltrami eigensolver failed");
   Spectrum spectrum;
-  spectrum.eigenvalues.assign(solver.eigenvalues().data(), solver.eigenvalues().data() + k);
+  spectrum.eigenvalues.assign(solver.eigenvalues().data(), solver.eigenvalues().data() + m);
   spectrum.eigenfunctions = solver.eigenvectors().leftCols(k);  // B-orthonormal by construction
   return spectrum;
 }
@@ -141,23 +142,22 @@ struct Ritz_pairs {
   Eigen::MatrixXd g;
 };
 
-/// The multiplicity check: the largest nu orthogonal to everything found must not beat the k-th
-/// one; otherwise Lanczos missed a copy of a repeated eigenvalue, which is added before looking
-/// again. Sylvester's law of inertia answers "was anything missed?" first, for one factorization
-/// instead of a search (measured: michael0, k = 11, the search cost as much as the solve). When it
-/// counts exactly the eigenvalues found, the search could only end at once without a change, so
-/// it is skipped; otherwise (or when the count is not clear-cut) it runs. The search: a coarse one
+/// The multiplicity check's search, run when the inertia count (inertia_confirms_found) does not
+/// confirm the k pairs found, with every one of their vectors in `pairs`: the largest nu
+/// orthogonal to everything found must not beat the k-th one; otherwise Lanczos missed a copy of
+/// a repeated eigenvalue, which is added before looking again. The count answers "was anything
+/// missed?" first, for one factorization instead of a search (measured: michael0, k = 11, the
+/// search cost as much as the solve): when it counts exactly the eigenvalues found, the search
+/// could only end at once without a change, so it is skipped. The search: a coarse one
 /// first (tolerance 1e-4, 10 vectors: half the operator applications): without a missed copy the
 /// largest nu left is nu_(k+3) or below, far under nu_k (0.34 nu_k for k = 5 and 0.64 nu_k for
 /// k = 11 on michael0), and the check ends there. Only a candidate above half of nu_k is searched
 /// again at full accuracy, which gives exactly the eigenpair the full search alone gives.
-void recover_missed_copies(const Sparse& permuted_stiffness, const Sparse& permuted_mass,
-                           const Shift_invert_operator& op, int k, const Spectrum_options& options, Ritz_pairs& pairs,
+void recover_missed_copies(const Shift_invert_operator& op, int k, const Spectrum_options& options, Ritz_pairs& pairs,
                            Spectrum& spectrum) {
   Eigen::VectorXd& nu = pairs.nu;
   Eigen::MatrixXd& g = pairs.g;
   const Eigen::Index n = op.rows();
-  if (inertia_confirms_found(permuted_stiffness, permuted_mass, nu, k)) return;
   Spectrum_options screening = options;
   screening.tolerance = std::max(options.tolerance, 1e-4);
   for (int round = 0; round < k; ++round) {
@@ -200,8 +200,9 @@ Eigen::Index block_basis(int k) {
 /// Seed of the block solver's random start: fixed, so that a spectrum is the same bits every run.
 constexpr std::uint64_t block_start_seed = 20091;
 
-/// The k largest nu by block Lanczos on A = L^-1 P B P^T L^-T, applied to four vectors at once.
-Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mass, int k,
+/// The k largest nu by block Lanczos on A = L^-1 P B P^T L^-T, applied to four vectors at once,
+/// with the vectors of the first `vectors` of them.
+Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mass, int k, int vectors,
                             const Spectrum_options& options, Spectrum& spectrum) {
   const Sparse& lower = cholesky.matrixL().nestedExpression();
   Vector_block massed(permuted_mass.rows(), lanczos_block_size);
@@ -213,6 +214,7 @@ Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mas
   };
   Block_lanczos_options block;
   block.wanted = k;
+  block.wanted_vectors = vectors;
   block.max_basis = block_basis(k);
   block.tolerance = options.tolerance;
   block.max_restarts = options.max_iterations;
@@ -259,9 +261,10 @@ Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pa
   return cholesky.permutationPinv() * permuted;
 }
 
-/// The k smallest eigenpairs of S f = lambda B f on the unit-area mesh by shift-invert Lanczos.
-/// `unit` (S and B) is left permuted by the Cholesky factorization's ordering.
-Spectrum sparse_spectrum(Fem_matrices& unit, int k, const Spectrum_options& options) {
+/// The m smallest eigenvalues of S f = lambda B f on the unit-area mesh by shift-invert Lanczos,
+/// and the first k <= m eigenfunctions. `unit` (S and B) is left permuted by the Cholesky
+/// factorization's ordering.
+Spectrum sparse_spectrum(Fem_matrices& unit, int m, int k, const Spectrum_options& options) {
   const Eigen::Index n = unit.stiffness.rows();
   Spectrum spectrum;
   // The shifted matrix is a temporary: the factor is all that is kept of it.
@@ -281,13 +284,18 @@ Spectrum sparse_spectrum(Fem_matrices& unit, int k, const Spectrum_options& opti
   require_diagonal_first(cholesky.matrixL().nestedExpression());
   Shift_invert_operator op(cholesky, permuted_mass);
 
-  Ritz_pairs pairs = options.eigensolver == Eigensolver::block_lanczos && block_basis(k) + lanczos_block_size <= n
-                         ? block_ritz_pairs(cholesky, permuted_mass, k, options, spectrum)
-                         : spectra_ritz_pairs(op, k, options, spectrum);
-  recover_missed_copies(unit.stiffness, permuted_mass, op, k, options, pairs, spectrum);
+  const bool block = options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
+  Ritz_pairs pairs = block ? block_ritz_pairs(cholesky, permuted_mass, m, k, options, spectrum)
+                           : spectra_ritz_pairs(op, m, options, spectrum);
+  if (!inertia_confirms_found(unit.stiffness, permuted_mass, pairs.nu, m)) {
+    // The search deflates every eigenvector found: solved again with all of them (rare: the
+    // count disagrees only for repeated eigenvalues the first Krylov space missed).
+    if (pairs.g.cols() < m) pairs = block_ritz_pairs(cholesky, permuted_mass, m, m, options, spectrum);
+    recover_missed_copies(op, m, options, pairs, spectrum);
+  }
 
-  spectrum.eigenvalues.resize(k);
-  for (int i = 0; i < k; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
+  spectrum.eigenvalues.resize(m);
+  for (int i = 0; i < m; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
   spectrum.eigenfunctions = eigenfunctions_of(cholesky, pairs, k);
   return spectrum;
 }
@@ -297,10 +305,11 @@ Spectrum sparse_spectrum(Fem_matrices& unit, int k, const Spectrum_options& opti
 Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options) {
   const Eigen::Index n = static_cast<Eigen::Index>(mesh.number_of_vertices());
   const int k = options.number_of_eigenfunctions;
+  const int m = std::max(k, options.number_of_eigenvalues);
   if (k < 1) throw Parameter_error("number_of_eigenfunctions must be at least 1 (got " + std::to_string(k) + ")");
-  if (k > n)
-    throw Parameter_error(std::to_string(k) + " eigenfunctions asked for, but the mesh has only " +
-                          std::to_string(n) + " vertices");
+  if (m > n)
+    throw Parameter_error(std::to_string(m) + (m > k ? " eigenvalues" : " eigenfunctions") +
+                          " asked for, but the mesh has only " + std::to_string(n) + " vertices");
   if (mesh.number_of_faces() == 0) throw Invalid_mesh_error("the mesh has no faces");
 
   const double area = surface_area(mesh);
@@ -316,8 +325,8 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
         throw Invalid_mesh_error("mesh: non-finite cotangent weight at vertex " + std::to_string(it.row()) +
                                  " (degenerate triangle)");
 
-  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(unit.stiffness, unit.mass, k)
-                                             : sparse_spectrum(unit, k, options);
+  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(unit.stiffness, unit.mass, m, k)
+                                             : sparse_spectrum(unit, m, k, options);
   // Back to the mesh's own scale: lambda / area, f / sqrt(area).
   for (double& lambda : spectrum.eigenvalues) lambda /= area;
   spectrum.eigenfunctions /= std::sqrt(area);

@@ -108,6 +108,33 @@ BOOST_AUTO_TEST_CASE(block_lanczos_finds_known_eigenpairs_and_their_multipliciti
   BOOST_TEST((other.values - result.values).cwiseAbs().maxCoeff() < 1e-12 * 10);
 }
 
+BOOST_AUTO_TEST_CASE(pairs_wanted_without_their_vectors_stop_sooner_with_the_same_values) {
+  // Eight wanted pairs over a slowly decaying spectrum, the vectors of the first two only: the
+  // other six stop at a residual whose square over the gap meets the tolerance, so the solver
+  // applies the operator fewer times; the values agree with the full run to the tolerance.
+  const Eigen::Index n = 400;
+  Eigen::VectorXd values(n);
+  for (Eigen::Index i = 0; i < n; ++i) values(i) = 1.0 / (1.0 + 0.15 * static_cast<double>(i));
+  const Eigen::MatrixXd a = rotated_diagonal(values, 7);
+  const auto apply = [&](Vector_block& x) { x = a * x; };
+  internal::Block_lanczos_options options;
+  options.wanted = 8;
+  options.max_basis = 28;
+  options.seed = 5;
+  const internal::Block_lanczos_result full = internal::block_lanczos(n, apply, options);
+  options.wanted_vectors = 2;
+  const internal::Block_lanczos_result values_only = internal::block_lanczos(n, apply, options);
+  BOOST_TEST_MESSAGE("applications: all vectors " << full.applications << ", two " << values_only.applications);
+  BOOST_TEST(values_only.applications < full.applications);
+  BOOST_TEST(values_only.vectors.cols() == 2);
+  BOOST_TEST(full.vectors.cols() == 8);
+  for (int i = 0; i < 8; ++i) BOOST_TEST(std::abs(values_only.values(i) - values(i)) < 1e-10 * values(i));
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::VectorXd y = values_only.vectors.col(i);
+    BOOST_TEST((a * y - values_only.values(i) * y).norm() <= 1e-10 * values(i));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(block_lanczos_completes_a_block_that_loses_rank) {
   // A rank-2 operator: after one application the block spans at most two new directions, so
   // two columns must be replaced by random ones.

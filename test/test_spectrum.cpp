@@ -375,6 +375,51 @@ BOOST_AUTO_TEST_CASE(block_lanczos_equals_spectra_lanczos) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(eigenvalues_without_their_eigenfunctions_equal_the_full_solve) {
+  // number_of_eigenvalues beyond the eigenfunctions: the same eigenvalues (to the tolerance),
+  // only the eigenfunctions asked for, equal to the full solve's. On the bumped rectangle (simple
+  // eigenvalues); on eight copies of a sphere, whose eight-fold eigenvalues the first block
+  // Krylov space does not hold in full (the multiplicity check needs every eigenvector found,
+  // so the solve is repeated with them); and on a mesh small enough for the dense solver.
+  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> bump(-0.02, 0.02);
+  for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
+  Mesh spheres = make_icosphere(3);
+  for (int c = 1; c < 8; ++c) {
+    Mesh other = make_icosphere(3);
+    for (auto v : other.vertices()) other.point(v) = other.point(v) + Kernel::Vector_3(4.0 * c, 0, 0);
+    spheres.join(other);
+  }
+  const Mesh small = make_icosphere(2);
+  for (const Mesh* mesh : {static_cast<const Mesh*>(&rectangle), static_cast<const Mesh*>(&spheres), &small}) {
+    const auto arrays = internal::to_triangle_arrays(*mesh, parameters::default_values());
+    Spectrum_options options;
+    options.number_of_eigenfunctions = 18;
+    const Spectrum full = internal::laplace_beltrami_spectrum(arrays, options);
+    const Spectrum values_only =
+        laplace_beltrami_spectrum(*mesh, parameters::number_of_eigenfunctions(3).number_of_eigenvalues(18));
+    BOOST_TEST(values_only.eigenvalues.size() == 18u);
+    BOOST_TEST(values_only.eigenfunctions.cols() == 3);
+    BOOST_TEST(values_only.recovered_multiplicities == full.recovered_multiplicities);
+    if (mesh == &spheres) BOOST_TEST(full.recovered_multiplicities > 0);
+    for (int i = 0; i < 18; ++i)
+      BOOST_TEST(std::abs(values_only.eigenvalues[i] - full.eigenvalues[i]) <= 1e-10 * std::max(full.eigenvalues[i], 1e-6));
+    if (mesh == &rectangle) {
+      const Eigen::SparseMatrix<double> mass = internal::mass_matrix(arrays, false);
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::VectorXd difference = values_only.eigenfunctions.col(i) - full.eigenfunctions.col(i);
+        BOOST_TEST(std::sqrt(difference.dot(mass * difference)) < 1e-6);
+      }
+    }
+  }
+  Spectrum_options too_many;
+  too_many.number_of_eigenvalues = static_cast<int>(small.number_of_vertices()) + 1;
+  BOOST_CHECK_THROW(
+      internal::laplace_beltrami_spectrum(internal::to_triangle_arrays(small, parameters::default_values()), too_many),
+      Parameter_error);
+}
+
 BOOST_AUTO_TEST_CASE(spectrum_bits_do_not_depend_on_the_number_of_threads) {
   // The block solver's Gram-Schmidt passes run over fixed row chunks in parallel, summed in
   // chunk order: one thread and every core give the same bits.

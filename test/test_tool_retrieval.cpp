@@ -627,10 +627,10 @@ BOOST_AUTO_TEST_CASE(errors_about_a_mesh_name_its_file_and_keep_their_exit_code)
   const std::string folder = workspace().folder("named_errors");
   const std::string triangle = folder + "/triangle.off";
   write_bytes(triangle, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-  // Too many eigenfunctions for 3 vertices: a parameter problem (usage exit code), about this file.
+  // Too many eigenvalues for 3 vertices: a parameter problem (usage exit code), about this file.
   const Result spectrum = workspace().run("spectrum " + quoted(triangle) + " --k 11");
   BOOST_TEST(spectrum.code == 2);
-  BOOST_TEST(spectrum.err.find(triangle + ": 11 eigenfunctions asked for") != std::string::npos);
+  BOOST_TEST(spectrum.err.find(triangle + ": 11 eigenvalues asked for") != std::string::npos);
   // A mesh the reader rejects: input exit code, the file named once.
   const Result broken = workspace().run("describe " + quoted(workspace().mesh("broken")) + " -o " +
                                         quoted(folder + "/broken.isod"));

@@ -129,7 +129,8 @@ int run_spectrum(int argc, char** argv) {
   Mesh_report report;
   const internal::Triangle_arrays mesh = read_triangle_arrays_argument(args, args.positional()[0], &report);
   Spectrum_options options;
-  options.number_of_eigenfunctions = k;
+  options.number_of_eigenfunctions = 1;  // prints eigenvalues only
+  options.number_of_eigenvalues = k;
   options.lumped_mass = args.flag("lumped");
   const Spectrum spectrum =
       about_file(args.positional()[0], [&] { return internal::laplace_beltrami_spectrum(mesh, options); });

@@ -21,7 +21,8 @@ namespace isomatch {
 
 /// Eigenpairs of the Laplace-Beltrami operator, ascending.
 struct Spectrum {
-  std::vector<double> eigenvalues;  ///< lambda_1 <= ... <= lambda_k (lambda_1 = 0 up to round-off)
+  /// lambda_1 <= ... <= lambda_m (lambda_1 = 0 up to round-off), m = max(k, number_of_eigenvalues)
+  std::vector<double> eigenvalues;
   /// n x k, column i the eigenfunction of eigenvalue i (vertex order of the vertex index map),
   /// B-orthonormal: f_i^T B f_j = delta_ij. Signs are fixed so that each function's entry of
   /// largest magnitude is positive (the solver's sign is arbitrary).
@@ -40,6 +41,11 @@ enum class Eigensolver {
 /// Settings of laplace_beltrami_spectrum()'s compiled core; the named parameters map onto them.
 struct Spectrum_options {
   int number_of_eigenfunctions = descriptor_defaults::number_of_eigenfunctions;  ///< k, including the constant one
+  /// Eigenvalues computed: max(k, this), lambda_1 first. Those beyond the k-th come without their
+  /// eigenfunctions, which lets the solver stop sooner: an eigenvalue converges in about half the
+  /// iterations of its eigenfunction (its error is at most the square of the residual over the
+  /// gap to the next eigenvalue; block_lanczos.h), to the same relative tolerance.
+  int number_of_eigenvalues = 0;
   bool lumped_mass = descriptor_defaults::lumped_mass;  ///< diagonal (lumped) mass matrix instead of the consistent one
   double tolerance = 1e-10;          ///< relative residual tolerance of the Lanczos iteration
   int max_iterations = 1000;         ///< restart cap; Solver_error beyond it
@@ -72,13 +78,15 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
  * \param np optional named parameters among:
  *   - `number_of_eigenfunctions` (int, default 5): k, counting the constant eigenfunction
  *     (the paper takes the critical points of eigenfunctions 2..5). At most the number of vertices.
+ *   - `number_of_eigenvalues` (int, default 0): eigenvalues computed, max(k, this); those beyond
+ *     the k-th come without eigenfunctions, and sooner (Spectrum_options::number_of_eigenvalues).
  *   - `lumped_mass` (bool, default `false`): diagonal (lumped) mass matrix instead of the
  *     consistent one of the paper.
  *   - `eigensolver_tolerance` (double, default 1e-10): relative tolerance of the Ritz pairs.
  *   - `eigensolver_max_iterations` (int, default 1000): Lanczos restart cap.
  *   - `vertex_point_map` (default `get_const_property_map(CGAL::vertex_point, mesh)`).
  *   - `vertex_index_map` (default the mesh's internal vertex index): rows of the eigenfunctions.
- * \return the eigenpairs in ascending order of eigenvalue.
+ * \return the eigenvalues and eigenfunctions in ascending order of eigenvalue.
  * \throws Parameter_error when k is out of range, Solver_error if the iteration does not
  *         converge, Invalid_mesh_error for non-triangle faces.
  */
@@ -91,6 +99,8 @@ Spectrum laplace_beltrami_spectrum(const TriangleMesh& mesh,
   Spectrum_options options;
   options.number_of_eigenfunctions =
       choose_parameter(get_parameter(np, internal_np::number_of_eigenfunctions), options.number_of_eigenfunctions);
+  options.number_of_eigenvalues =
+      choose_parameter(get_parameter(np, internal_np::number_of_eigenvalues), options.number_of_eigenvalues);
   options.lumped_mass = choose_parameter(get_parameter(np, internal_np::lumped_mass), options.lumped_mass);
   options.tolerance = choose_parameter(get_parameter(np, internal_np::eigensolver_tolerance), options.tolerance);
   options.max_iterations =

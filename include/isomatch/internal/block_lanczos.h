@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 namespace isomatch {
 namespace internal {
@@ -44,6 +45,12 @@ void solve_lower_transposed_block(const Eigen::SparseMatrix<double>& lower, Vect
 /// Settings of block_lanczos().
 struct Block_lanczos_options {
   int wanted = 1;              ///< largest eigenpairs to converge
+  /// Of the `wanted` pairs, the first this many need their vectors; the others only their values,
+  /// which converge first: a Ritz value's error is at most |r|^2 / gap (Kato-Temple; gap: to the
+  /// nearest other Ritz value), the square of its residual |r| over the gap, against |r| for the
+  /// vector. Such a pair is converged when that estimate meets the tolerance (with |r| at most
+  /// sqrt(tolerance) |theta| as a guard against a gap not yet resolved), or its residual does.
+  int wanted_vectors = std::numeric_limits<int>::max();
   Eigen::Index max_basis = 0;  ///< basis columns before a thick restart (a multiple of the block size)
   double tolerance = 1e-10;    ///< residual |A y - theta y| <= tolerance * |theta| (as Spectra's test)
   int max_restarts = 1000;     ///< std::runtime_error beyond it
@@ -53,7 +60,7 @@ struct Block_lanczos_options {
 /// The converged eigenpairs, largest first.
 struct Block_lanczos_result {
   Eigen::VectorXd values;   ///< theta_1 >= ... >= theta_wanted
-  Eigen::MatrixXd vectors;  ///< n x wanted, orthonormal
+  Eigen::MatrixXd vectors;  ///< n x min(wanted_vectors, wanted), orthonormal
   int basis_fills = 0;      ///< thick restarts + 1
   int applications = 0;     ///< vectors the operator was applied to
 };

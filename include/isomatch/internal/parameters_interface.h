@@ -14,6 +14,7 @@
 #undef ISOMATCH_descriptor_parameter_origin_ISOMATCH
 
 // Laplace-Beltrami eigensolver (spectrum.h)
+ISOMATCH_add_named_parameter(number_of_eigenvalues_t, number_of_eigenvalues, number_of_eigenvalues)
 ISOMATCH_add_named_parameter(eigensolver_tolerance_t, eigensolver_tolerance, eigensolver_tolerance)
 ISOMATCH_add_named_parameter(eigensolver_max_iterations_t, eigensolver_max_iterations, eigensolver_max_iterations)
 
