@@ -338,8 +338,9 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
       if (i + 1 < applied) gap = std::min(gap, theta(i) - theta(i + 1));
       return residual * residual <= options.tolerance * scale * gap;
     };
+    // Fewer Ritz pairs than wanted in the first steps: a pair beyond them is not there to test.
     int converged = 0;
-    while (converged < wanted && is_converged(converged)) ++converged;
+    while (converged < std::min<Eigen::Index>(wanted, applied) && is_converged(converged)) ++converged;
     if (converged == wanted) {
       result.values = theta.head(wanted);
       result.vectors =
