@@ -274,9 +274,9 @@ std::vector<Indexed_mesh> index_meshes(const Descriptor_database& database, cons
     const auto start = std::chrono::steady_clock::now();
     try {
       Mesh_report mesh_report;
-      // The halfedge mesh is not kept through describe's peak memory, only its arrays.
-      const internal::Triangle_arrays mesh = internal::to_triangle_arrays(
-          read_mesh(entry.path, &mesh_report, parameters::strict(options.strict)), parameters::default_values());
+      // The arrays describe runs on, without a halfedge mesh.
+      const internal::Triangle_arrays mesh = internal::triangle_arrays_from_polygon_soup(
+          read_polygon_soup(entry.path), entry.path, false, &mesh_report, options.strict);
       entry.repairs = std::move(mesh_report.changes);
       Shape_descriptor descriptor = internal::describe_shape(mesh, database.parameters());
       descriptor.name = entry.name;

@@ -262,3 +262,43 @@ BOOST_AUTO_TEST_CASE(what_is_not_a_surface_is_still_refused) {
   soup.polygons.clear();
   BOOST_CHECK_THROW(mesh_from_polygon_soup(soup, "no faces", false), Invalid_mesh_error);
 }
+
+BOOST_AUTO_TEST_CASE(the_arrays_reading_equals_the_halfedge_reading) {
+  // internal::triangle_arrays_from_polygon_soup (what describe, spectrum and index read) against
+  // to_triangle_arrays(mesh_from_polygon_soup): the same arrays, report and errors, on clean
+  // soups (no halfedges built), repaired ones (a bow tie, a flipped face: reoriented, so built)
+  // and strict readings.
+  std::vector<Polygon_soup> soups = {soup_of(make_icosphere(2)), soup_of(make_rectangle(2.0, 1.0, 8, 4))};
+  Polygon_soup bow_tie;
+  bow_tie.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -2, 0}};
+  bow_tie.polygons = {{0, 1, 2}, {0, 3, 4}};
+  soups.push_back(bow_tie);
+  Polygon_soup flipped = soup_of(make_torus(2.0, 0.7, 24, 12));
+  std::reverse(flipped.polygons[5].begin(), flipped.polygons[5].end());
+  soups.push_back(flipped);
+  Polygon_soup twice = soup_of(make_icosphere(1));
+  twice.polygons.push_back(twice.polygons[3]);
+  soups.push_back(twice);
+  for (const Polygon_soup& soup : soups)
+    for (bool keep_all : {false, true})
+      for (bool strict : {false, true}) {
+        std::string mesh_error, arrays_error;
+        Mesh_report mesh_report, arrays_report;
+        internal::Triangle_arrays from_mesh, arrays;
+        try {
+          from_mesh = internal::to_triangle_arrays(mesh_from_polygon_soup(soup, "soup", keep_all, &mesh_report, strict),
+                                                   parameters::default_values());
+        } catch (const Invalid_mesh_error& e) {
+          mesh_error = e.what();
+        }
+        try {
+          arrays = internal::triangle_arrays_from_polygon_soup(soup, "soup", keep_all, &arrays_report, strict);
+        } catch (const Invalid_mesh_error& e) {
+          arrays_error = e.what();
+        }
+        BOOST_TEST(arrays_error == mesh_error);
+        BOOST_TEST((arrays.points == from_mesh.points));
+        BOOST_TEST((arrays.triangles == from_mesh.triangles));
+        BOOST_TEST((arrays_report.changes == mesh_report.changes));
+      }
+}

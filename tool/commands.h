@@ -59,9 +59,9 @@ extern const char* const mesh_reading_help;
 
 /// Reads the mesh `path` with the mesh-reading options of `args` (--all-components, --strict).
 Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_report* report = nullptr);
-/// read_mesh_argument() turned at once into the arrays the pipeline runs on, the halfedge mesh
-/// freed: a command that only describes or solves would otherwise hold it (about 10 MB for
-/// michael0) through the pipeline's peak memory.
+/// read_mesh_argument() as the arrays the pipeline runs on, without the halfedge mesh
+/// (internal::triangle_arrays_from_polygon_soup): a command that only describes or solves
+/// needs none.
 internal::Triangle_arrays read_triangle_arrays_argument(const Arguments& args, const std::string& path,
                                                         Mesh_report* report = nullptr);
 

@@ -60,7 +60,8 @@ Mesh read_mesh_argument(const Arguments& args, const std::string& path, Mesh_rep
 
 internal::Triangle_arrays read_triangle_arrays_argument(const Arguments& args, const std::string& path,
                                                         Mesh_report* report) {
-  return internal::to_triangle_arrays(read_mesh_argument(args, path, report), parameters::default_values());
+  return internal::triangle_arrays_from_polygon_soup(read_polygon_soup(path), path, args.flag("all-components"),
+                                                     report, args.flag("strict"));
 }
 
 void print_repairs(const Mesh_report& report) {

@@ -72,6 +72,18 @@ Polygon_soup read_polygon_soup(const std::string& path);
 Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool keep_all_components,
                             Mesh_report* report = nullptr, bool strict = false);
 
+namespace internal {
+struct Triangle_arrays;
+
+/// to_triangle_arrays(mesh_from_polygon_soup(...)) without the halfedge mesh, for the stages
+/// that run on arrays (spectrum, eSIG, describe): the same arrays, errors and report. The
+/// halfedges are built (and dropped) only when they are the check, in a strict reading or for a
+/// soup that had to be reoriented; a repairing reading of a clean soup skips them.
+Triangle_arrays triangle_arrays_from_polygon_soup(Polygon_soup soup, const std::string& source,
+                                                  bool keep_all_components, Mesh_report* report = nullptr,
+                                                  bool strict = false);
+}  // namespace internal
+
 /**
  * \brief Reads and validates a triangle mesh file.
  *

@@ -567,11 +567,12 @@ void link_border_and_check_fans(const internal::Triangle_arrays& arrays, const s
   }
 }
 
-}  // namespace
-
-Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool keep_all_components,
-                            Mesh_report* report_out, bool strict) {
-  Mesh_report report;
+/// The validated and repaired triangles of a soup. `fans_checked` tells whether validation
+/// itself has shown every vertex to be a single fan (a repairing reading of a soup it did not
+/// have to reorient); otherwise only building the halfedges shows it (a strict reading's
+/// non-manifold vertices are found there, and a reoriented soup is checked again there).
+internal::Triangle_arrays validated_triangles(Polygon_soup soup, const std::string& source, bool keep_all_components,
+                                              bool strict, Mesh_report& report, bool& fans_checked) {
   report.source = source;
   report.strict = strict;
   report.input_vertices = soup.points.size();
@@ -605,6 +606,7 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
 
   merge_duplicate_points(soup, report);
   std::vector<Triangle> triangles = triangulate(soup, source, strict, report);
+  fans_checked = false;
   if (!strict) collapse_degenerate_triangles(soup, triangles, report);
   check_zero_area(soup, triangles, source);  // after the repair: none is left, unless its rounds ran out
   remove_duplicate_faces(triangles, report);
@@ -615,6 +617,8 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
   if (!edges.consistent || edges.non_manifold > 0 ||
       (!strict && first_non_manifold_vertex(soup.points.size(), triangles) != SIZE_MAX))
     reorient(soup, triangles, source, strict, edges.non_manifold, report);
+  else
+    fans_checked = !strict;  // removing components or unused points below keeps every fan
   keep_components(soup, triangles, keep_all_components, report);
   remove_unreferenced_points(soup, triangles, report);
   if (triangles.empty())
@@ -623,9 +627,37 @@ Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool k
   internal::Triangle_arrays arrays;
   arrays.points = std::move(soup.points);
   arrays.triangles = std::move(triangles);
+  return arrays;
+}
+
+}  // namespace
+
+Mesh mesh_from_polygon_soup(Polygon_soup soup, const std::string& source, bool keep_all_components,
+                            Mesh_report* report_out, bool strict) {
+  Mesh_report report;
+  bool fans_checked = false;
+  const internal::Triangle_arrays arrays =
+      validated_triangles(std::move(soup), source, keep_all_components, strict, report, fans_checked);
   Mesh mesh = build_surface_mesh(arrays, source);
   if (report_out) *report_out = std::move(report);
   return mesh;
 }
+
+namespace internal {
+
+Triangle_arrays triangle_arrays_from_polygon_soup(Polygon_soup soup, const std::string& source,
+                                                  bool keep_all_components, Mesh_report* report_out, bool strict) {
+  Mesh_report report;
+  bool fans_checked = false;
+  Triangle_arrays arrays =
+      validated_triangles(std::move(soup), source, keep_all_components, strict, report, fans_checked);
+  // The halfedges are built only where they are the check (they throw mesh_from_polygon_soup's
+  // error); to_triangle_arrays() of the mesh would give these arrays back unchanged.
+  if (!fans_checked) build_surface_mesh(arrays, source);
+  if (report_out) *report_out = std::move(report);
+  return arrays;
+}
+
+}  // namespace internal
 
 }  // namespace isomatch
