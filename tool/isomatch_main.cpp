@@ -105,6 +105,11 @@ int main(int argc, char** argv) {
   // 1 MB for describe (doc/results.md).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // One heap for all threads. describe runs the spectrum on a TBB worker thread, which glibc gave
+  // an arena of its own: that arena had no huge pages (only the main heap gets them), and each
+  // arena kept its own freed blocks. With one arena describe michael0 took 13 % less time and
+  // 1-3 MB less memory, `index` TOSCA --jobs 2 30 MB less (223-234 -> 194 MB) at 26.0 -> 26.6 s.
+  mallopt(M_ARENA_MAX, 1);
 #endif
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     print_usage(argc < 2 ? std::cerr : std::cout);
