@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 
+#include <cstdint>
 #include <random>
 #include <stdexcept>
 
@@ -33,6 +34,14 @@ Eigen::MatrixXd rotated_diagonal(const Eigen::VectorXd& values, unsigned seed) {
   for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
   const Eigen::MatrixXd q = Eigen::HouseholderQR<Eigen::MatrixXd>(g).householderQ();
   return q * values.asDiagonal() * q.transpose();
+}
+
+internal::Block_lanczos_options lanczos_options(int wanted, Eigen::Index max_basis, std::uint64_t seed = 0) {
+  internal::Block_lanczos_options options;
+  options.wanted = wanted;
+  options.max_basis = max_basis;
+  options.seed = seed;
+  return options;
 }
 
 }  // namespace
@@ -85,10 +94,7 @@ BOOST_AUTO_TEST_CASE(block_lanczos_finds_known_eigenpairs_and_their_multipliciti
   for (Eigen::Index i = 7; i < n; ++i) values(i) = 7.0 * (n - i) / n;
   const Eigen::MatrixXd a = rotated_diagonal(values, 3);
   const auto apply = [&](Vector_block& x) { x = a * x; };
-  internal::Block_lanczos_options options;
-  options.wanted = 7;
-  options.max_basis = 16;
-  options.seed = 11;
+  internal::Block_lanczos_options options = lanczos_options(7, 16, 11);
   const internal::Block_lanczos_result result = internal::block_lanczos(n, apply, options);
   BOOST_TEST(result.basis_fills > 1);
   BOOST_TEST(result.applications % internal::lanczos_block_size == 0);
@@ -117,10 +123,7 @@ BOOST_AUTO_TEST_CASE(pairs_wanted_without_their_vectors_stop_sooner_with_the_sam
   for (Eigen::Index i = 0; i < n; ++i) values(i) = 1.0 / (1.0 + 0.15 * static_cast<double>(i));
   const Eigen::MatrixXd a = rotated_diagonal(values, 7);
   const auto apply = [&](Vector_block& x) { x = a * x; };
-  internal::Block_lanczos_options options;
-  options.wanted = 8;
-  options.max_basis = 28;
-  options.seed = 5;
+  internal::Block_lanczos_options options = lanczos_options(8, 28, 5);
   const internal::Block_lanczos_result full = internal::block_lanczos(n, apply, options);
   options.wanted_vectors = 2;
   const internal::Block_lanczos_result values_only = internal::block_lanczos(n, apply, options);
@@ -143,9 +146,7 @@ BOOST_AUTO_TEST_CASE(block_lanczos_completes_a_block_that_loses_rank) {
   values(0) = 3;
   values(1) = 2;
   const Eigen::MatrixXd a = rotated_diagonal(values, 5);
-  internal::Block_lanczos_options options;
-  options.wanted = 2;
-  options.max_basis = 12;
+  const internal::Block_lanczos_options options = lanczos_options(2, 12);
   const auto result = internal::block_lanczos(n, [&](Vector_block& x) { x = a * x; }, options);
   BOOST_TEST(std::abs(result.values(0) - 3) < 1e-12);
   BOOST_TEST(std::abs(result.values(1) - 2) < 1e-12);
@@ -157,9 +158,7 @@ BOOST_AUTO_TEST_CASE(block_lanczos_completes_a_block_that_loses_rank) {
 BOOST_AUTO_TEST_CASE(block_lanczos_reports_bad_settings_and_no_convergence) {
   const Eigen::MatrixXd a = rotated_diagonal(Eigen::VectorXd::LinSpaced(100, 1, 100), 9);
   const auto apply = [&](Vector_block& x) { x = a * x; };
-  internal::Block_lanczos_options options;
-  options.wanted = 5;
-  options.max_basis = 14;  // not a multiple of the block size
+  internal::Block_lanczos_options options = lanczos_options(5, 14);  // not a multiple of the block size
   BOOST_CHECK_THROW(internal::block_lanczos(100, apply, options), std::invalid_argument);
   options.max_basis = 100;  // no room for the next block
   BOOST_CHECK_THROW(internal::block_lanczos(100, apply, options), std::invalid_argument);
