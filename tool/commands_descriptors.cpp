@@ -299,7 +299,7 @@ int run_export(int argc, char** argv) {
   // Every stage in the mesh's property maps, then written from them; the critical points are
   // classified from the eigenfunction maps themselves.
   const auto eigenfunctions = store_eigenfunctions(mesh, analysis.spectrum);
-  // The anchors' eigenfunctions only (the spectrum holds more, see stored_eigenvalues).
+  // The anchors' eigenfunctions only (for a spectral distance the spectrum holds more).
   const int k = std::min(p.number_of_eigenfunctions, static_cast<int>(analysis.spectrum.eigenfunctions.cols()));
   const Critical_point_options critical_options = critical_point_options(p);
   for (int e = 2; e <= k; ++e)
