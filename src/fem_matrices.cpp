@@ -136,11 +136,10 @@ Eigen::SparseMatrix<double> mass_matrix(const Triangle_arrays& mesh, bool lumped
 Fem_matrices fem_matrices(const Triangle_arrays& mesh, bool lumped) {
   // The consistent mass matrix has the stiffness matrix's pattern (every vertex and its
   // triangles' other vertices): it is computed once for both.
+  // Initialized from the temporaries, not assigned: Eigen 3.4's SparseMatrix has no move
+  // assignment, and an assignment copied each matrix once more.
   const Fem_pattern pattern = fem_pattern(mesh, false);
-  Fem_matrices matrices;
-  matrices.stiffness = stiffness_on(pattern, mesh);
-  matrices.mass = lumped ? mass_matrix(mesh, true) : mass_on(pattern, mesh, false);
-  return matrices;
+  return {stiffness_on(pattern, mesh), lumped ? mass_matrix(mesh, true) : mass_on(pattern, mesh, false)};
 }
 
 double surface_area(const Triangle_arrays& mesh) {

@@ -314,8 +314,6 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");
-  // References, not copies: Eigen 3.4's SparseMatrix has no move constructor, and a copy of the
-  // two matrices was 8.8 MB of describe michael0's peak memory.
   // Working on the unit-area mesh: S (scale-invariant), B/area, eigenvalues area * lambda.
   Fem_matrices unit = fem_matrices(mesh, options.lumped_mass);
   unit.mass /= area;
