@@ -34,30 +34,34 @@ double triangle_area(const Triangle_arrays& mesh, const std::array<std::uint32_t
 // compares both assemblies entry for entry.
 
 /// The pattern of the linear-FEM matrices: column v holds v and, unless `diagonal_only`, every
-/// vertex sharing a triangle with v, rows in increasing order (Eigen's compressed layout).
+/// vertex sharing a triangle with v, rows in increasing order (Eigen's compressed layout); and
+/// where each triangle's entries are among the values, found while the columns are built (a
+/// binary search in a column per entry, 21 per triangle, had been two thirds of the assembly).
 struct Fem_pattern {
-  std::vector<int> outer;  ///< n + 1 column starts
-  std::vector<int> inner;  ///< row of each entry
-
-  /// Position of entry (row, column); the entry exists.
-  std::size_t slot(std::uint32_t row, std::uint32_t column) const {
-    const int* first = inner.data() + outer[column];
-    return static_cast<std::size_t>(std::lower_bound(first, inner.data() + outer[column + 1], static_cast<int>(row)) -
-                                    inner.data());
-  }
+  std::vector<int> outer;     ///< n + 1 column starts
+  std::vector<int> inner;     ///< row of each entry
+  std::vector<int> diagonal;  ///< entry (v, v) of every vertex v
+  /// For corner c of triangle f: entry (t[c], t[c+1]) at 6f + 2c, (t[c+1], t[c]) at 6f + 2c + 1
+  /// (row, column; corners modulo 3). Empty for a diagonal-only pattern.
+  std::vector<int> edges;
 };
 
 Fem_pattern fem_pattern(const Triangle_arrays& mesh, bool diagonal_only) {
-  const std::size_t n = mesh.number_of_vertices();
+  const std::size_t n = mesh.number_of_vertices(), m = mesh.triangles.size();
   const int per_corner = diagonal_only ? 1 : 3;
   std::vector<int> start(n + 1, 0);
   for (const auto& t : mesh.triangles)
     for (int c = 0; c < 3; ++c) start[t[c] + 1] += per_corner;
   std::partial_sum(start.begin(), start.end(), start.begin());
+  // Column v gathers, for each corner at v, the corner's vertex and (unless diagonal_only) the
+  // triangle's two others; corners[k] is the corner 3f + c of the k-th such group.
   std::vector<int> rows(static_cast<std::size_t>(start[n]));
+  std::vector<std::uint32_t> corners(3 * m);
   std::vector<int> fill(start.begin(), start.end() - 1);
-  for (const auto& t : mesh.triangles)
+  for (std::size_t f = 0; f < m; ++f) {
+    const auto& t = mesh.triangles[f];
     for (int c = 0; c < 3; ++c) {
+      corners[static_cast<std::size_t>(fill[t[c]] / per_corner)] = static_cast<std::uint32_t>(3 * f + c);
       int* out = rows.data() + fill[t[c]];
       fill[t[c]] += per_corner;
       out[0] = static_cast<int>(t[c]);
@@ -66,27 +70,51 @@ Fem_pattern fem_pattern(const Triangle_arrays& mesh, bool diagonal_only) {
         out[2] = static_cast<int>(t[(c + 2) % 3]);
       }
     }
+  }
   Fem_pattern pattern;
   pattern.outer.assign(n + 1, 0);
   pattern.inner.reserve(rows.size() / 2 + n);
+  pattern.diagonal.resize(n);
+  if (!diagonal_only) pattern.edges.resize(6 * m);
+  std::vector<int> entry_of_row(n);  // scratch: the entry of each row of the current column
   for (std::size_t v = 0; v < n; ++v) {
     const auto first = rows.begin() + start[v], last = rows.begin() + start[v + 1];
     std::sort(first, last);
+    const int column_start = static_cast<int>(pattern.inner.size());
     pattern.inner.insert(pattern.inner.end(), first, std::unique(first, last));
     pattern.outer[v + 1] = static_cast<int>(pattern.inner.size());
+    for (int k = column_start; k < pattern.outer[v + 1]; ++k) entry_of_row[pattern.inner[k]] = k;
+    pattern.diagonal[v] = entry_of_row[v];
+    if (diagonal_only) continue;
+    // Column v = t[c] holds (t[c+1], t[c]), slot 6f + 2c + 1, and (t[c+2], t[c]), which is
+    // (t[c'], t[c'+1]) for corner c' = c + 2, slot 6f + 2c'.
+    for (int k = start[v] / per_corner; k < start[v + 1] / per_corner; ++k) {
+      const std::uint32_t f = corners[k] / 3, c = corners[k] % 3;
+      const auto& t = mesh.triangles[f];
+      pattern.edges[6 * f + 2 * c + 1] = entry_of_row[t[(c + 1) % 3]];
+      pattern.edges[6 * f + 2 * ((c + 2) % 3)] = entry_of_row[t[(c + 2) % 3]];
+    }
   }
   return pattern;
 }
 
-/// The compressed matrix of `pattern` and `values` (copied: the pattern's vectors are scratch).
-Eigen::SparseMatrix<double> compressed_matrix(const Fem_pattern& pattern, const std::vector<double>& values) {
+/// A compressed matrix with the entries of `pattern`, each value -0.0 (see above), for the
+/// assembly to add into: no values array beside it to copy in afterwards.
+Eigen::SparseMatrix<double> matrix_of_pattern(const Fem_pattern& pattern) {
   const auto n = static_cast<Eigen::Index>(pattern.outer.size() - 1);
-  return Eigen::SparseMatrix<double>(Eigen::Map<const Eigen::SparseMatrix<double>>(
-      n, n, static_cast<Eigen::Index>(values.size()), pattern.outer.data(), pattern.inner.data(), values.data()));
+  Eigen::SparseMatrix<double> matrix(n, n);
+  matrix.resizeNonZeros(static_cast<Eigen::Index>(pattern.inner.size()));
+  std::copy(pattern.outer.begin(), pattern.outer.end(), matrix.outerIndexPtr());
+  std::copy(pattern.inner.begin(), pattern.inner.end(), matrix.innerIndexPtr());
+  std::fill_n(matrix.valuePtr(), pattern.inner.size(), -0.0);
+  return matrix;
 }
 
+/// `pattern` is fem_pattern(mesh, false).
 Eigen::SparseMatrix<double> stiffness_on(const Fem_pattern& pattern, const Triangle_arrays& mesh) {
-  std::vector<double> values(pattern.inner.size(), -0.0);
+  Eigen::SparseMatrix<double> matrix = matrix_of_pattern(pattern);
+  double* values = matrix.valuePtr();
+  const int* edge = pattern.edges.data();
   for (const auto& t : mesh.triangles) {
     // The angle at corner c is opposite the edge (c+1, c+2): cot = (u.v) / |u x v|.
     const double twice_area =
@@ -96,31 +124,36 @@ Eigen::SparseMatrix<double> stiffness_on(const Fem_pattern& pattern, const Trian
       const Vec3 u = sub(mesh.points[i], mesh.points[t[c]]);
       const Vec3 v = sub(mesh.points[j], mesh.points[t[c]]);
       const double half_cot = 0.5 * dot(u, v) / twice_area;
-      values[pattern.slot(i, j)] += -half_cot;
-      values[pattern.slot(j, i)] += -half_cot;
-      values[pattern.slot(i, i)] += half_cot;
-      values[pattern.slot(j, j)] += half_cot;
+      const int ij = 2 * ((c + 1) % 3);  // edge (i, j) is the one from corner c + 1
+      values[edge[ij]] += -half_cot;
+      values[edge[ij + 1]] += -half_cot;
+      values[pattern.diagonal[i]] += half_cot;
+      values[pattern.diagonal[j]] += half_cot;
     }
+    edge += 6;
   }
-  return compressed_matrix(pattern, values);
+  return matrix;
 }
 
 /// `pattern` is fem_pattern(mesh, lumped).
 Eigen::SparseMatrix<double> mass_on(const Fem_pattern& pattern, const Triangle_arrays& mesh, bool lumped) {
-  std::vector<double> values(pattern.inner.size(), -0.0);
+  Eigen::SparseMatrix<double> matrix = matrix_of_pattern(pattern);
+  double* values = matrix.valuePtr();
+  const int* edge = pattern.edges.data();
   for (const auto& t : mesh.triangles) {
     const double area = triangle_area(mesh, t);
     for (int c = 0; c < 3; ++c) {
       if (lumped) {
-        values[pattern.slot(t[c], t[c])] += area / 3.0;
+        values[pattern.diagonal[t[c]]] += area / 3.0;
       } else {
-        values[pattern.slot(t[c], t[c])] += area / 6.0;
-        values[pattern.slot(t[c], t[(c + 1) % 3])] += area / 12.0;
-        values[pattern.slot(t[(c + 1) % 3], t[c])] += area / 12.0;
+        values[pattern.diagonal[t[c]]] += area / 6.0;
+        values[edge[2 * c]] += area / 12.0;
+        values[edge[2 * c + 1]] += area / 12.0;
       }
     }
+    if (!lumped) edge += 6;
   }
-  return compressed_matrix(pattern, values);
+  return matrix;
 }
 
 }  // namespace

@@ -263,6 +263,65 @@ BOOST_AUTO_TEST_CASE(what_is_not_a_surface_is_still_refused) {
   BOOST_CHECK_THROW(mesh_from_polygon_soup(soup, "no faces", false), Invalid_mesh_error);
 }
 
+BOOST_AUTO_TEST_CASE(vertices_of_high_degree_are_checked_like_the_others) {
+  // A double cone over a 300-gon: its two apexes have 300 edges and faces each, more than the
+  // reading's per-vertex insertion sorts take (edges and duplicate faces are sorted by their
+  // smallest vertex, the apex here; larger groups go to std::sort).
+  const std::size_t rim = 300;
+  auto double_cone = [rim](double offset) {
+    Polygon_soup cone;
+    for (std::size_t i = 0; i < rim; ++i) {
+      const double angle = 2 * M_PI * static_cast<double>(i) / static_cast<double>(rim);
+      cone.points.push_back({offset + std::cos(angle), std::sin(angle), 0});
+    }
+    cone.points.push_back({offset, 0, 1});
+    cone.points.push_back({offset, 0, -1});
+    for (std::size_t i = 0; i < rim; ++i) {
+      cone.polygons.push_back({rim, i, (i + 1) % rim});
+      cone.polygons.push_back({rim + 1, (i + 1) % rim, i});
+    }
+    // The apexes first, so that they are the smallest vertex of all their edges and faces.
+    std::rotate(cone.points.begin(), cone.points.end() - 2, cone.points.end());
+    for (auto& polygon : cone.polygons)
+      for (auto& v : polygon) v = (v + 2) % (rim + 2);
+    return cone;
+  };
+  const Polygon_soup clean = double_cone(0);
+  Mesh_report report;
+  const Mesh reference = mesh_from_polygon_soup(clean, "cone", false, &report, true);
+  BOOST_TEST(report.changes.empty());
+  BOOST_TEST(reference.number_of_vertices() == rim + 2);
+  BOOST_TEST(reference.number_of_edges() == 3 * rim);
+  BOOST_TEST(reference.number_of_faces() == 2 * rim);
+  BOOST_TEST(CGAL::is_closed(reference));
+
+  // Faces at the apexes flipped (not the first, whose orientation the repair keeps), one
+  // duplicated: repaired back to the same surface.
+  Polygon_soup defective = clean;
+  for (std::size_t f : {1, 2, 4, 101, 203}) std::reverse(defective.polygons[f].begin(), defective.polygons[f].end());
+  defective.polygons.push_back(clean.polygons[10]);
+  const Mesh repaired = mesh_from_polygon_soup(defective, "cone", false, &report);
+  BOOST_TEST(report.removed_duplicate_faces == 1u);
+  BOOST_TEST(report.reoriented_faces == 5u);
+  BOOST_TEST((soup_of(repaired).polygons == soup_of(reference).polygons));
+
+  // Two double cones sharing an apex: a vertex of 600 faces in two fans.
+  Polygon_soup touching = clean, second = double_cone(0);
+  for (auto& p : second.points) p[2] += 2;  // its lower apex onto the first's upper one
+  const std::size_t n = touching.points.size();
+  touching.points.insert(touching.points.end(), second.points.begin(), second.points.end());
+  for (auto polygon : second.polygons) {
+    for (auto& v : polygon) v += n;
+    touching.polygons.push_back(polygon);
+  }
+  expect_strict_refusal(touching, "non-manifold vertex");
+  const Mesh split = mesh_from_polygon_soup(touching, "cones", true, &report);
+  BOOST_TEST(report.merged_duplicate_points == 1u);
+  BOOST_TEST(report.split_non_manifold_vertices == 1u);
+  BOOST_TEST(report.components == 2u);
+  BOOST_TEST(split.number_of_vertices() == 2 * (rim + 2));
+}
+
 BOOST_AUTO_TEST_CASE(the_arrays_reading_equals_the_halfedge_reading) {
   // internal::triangle_arrays_from_polygon_soup (what describe, spectrum and index read) against
   // to_triangle_arrays(mesh_from_polygon_soup): the same arrays, report and errors, on clean

@@ -18,7 +18,9 @@
 namespace isomatch {
 namespace {
 
-double polygon_area(const Polygon_soup& soup, const std::vector<std::size_t>& polygon) {
+/// `polygon` is a container of corner indices (a soup's polygon, a triangle's three corners).
+template <typename Corners>
+double polygon_area(const Polygon_soup& soup, const Corners& polygon) {
   // Newell's normal: its length is twice the area of a planar polygon.
   double n[3] = {0, 0, 0};
   for (std::size_t i = 0; i < polygon.size(); ++i) {
@@ -42,23 +44,48 @@ std::uint64_t edge_key(std::size_t a, std::size_t b) {
 
 using Keyed_edges = std::vector<std::pair<std::uint64_t, std::uint32_t>>;
 
-/// Sorts (edge_key, payload) pairs into the order std::sort gives them (by key, then payload) in
-/// linear time: a counting sort by the edge's smaller vertex (the key's high half), then an
-/// insertion sort of each vertex's few edges. The three edge sorts of reading a mesh had been a
-/// fifth of `isomatch info` on michael0 (315,084 directed edges).
-void sort_by_edge_key(Keyed_edges& keyed) {
-  std::uint64_t largest = 0;
-  for (const auto& e : keyed) largest = std::max(largest, e.first >> 32);
-  std::vector<std::size_t> start(static_cast<std::size_t>(largest) + 2, 0);
-  for (const auto& e : keyed) ++start[(e.first >> 32) + 1];
+/// Sorts (key, payload) pairs into the order std::sort gives them (by key, then payload) in
+/// linear time, for keys that begin with a smallest vertex (`key >> vertex_shift`, the rest of
+/// the key below it): a counting sort by that vertex, then a sort of each vertex's few entries
+/// (insertion; std::sort for the rare vertex of high degree, where insertion is quadratic). The
+/// edge and face sorts of reading a mesh had been a fifth of `isomatch info` on michael0 (315,084
+/// directed edges).
+template <typename Key>
+void sort_by_smallest_vertex(std::vector<std::pair<Key, std::uint32_t>>& keyed, int vertex_shift) {
+  auto vertex = [vertex_shift](const std::pair<Key, std::uint32_t>& e) {
+    return static_cast<std::size_t>(e.first >> vertex_shift);
+  };
+  std::size_t largest = 0;
+  for (const auto& e : keyed) largest = std::max(largest, vertex(e));
+  std::vector<std::size_t> start(largest + 2, 0);
+  for (const auto& e : keyed) ++start[vertex(e) + 1];
   for (std::size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
-  Keyed_edges sorted(keyed.size());
+  std::vector<std::pair<Key, std::uint32_t>> sorted(keyed.size());
   std::vector<std::size_t> next(start.begin(), start.end() - 1);
-  for (const auto& e : keyed) sorted[next[e.first >> 32]++] = e;
-  for (std::size_t v = 0; v + 1 < start.size(); ++v)
+  for (const auto& e : keyed) sorted[next[vertex(e)]++] = e;
+  constexpr std::size_t insertion_limit = 32;
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) {
+    if (start[v + 1] - start[v] > insertion_limit) {
+      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(start[v]),
+                sorted.begin() + static_cast<std::ptrdiff_t>(start[v + 1]));
+      continue;
+    }
     for (std::size_t i = start[v] + 1; i < start[v + 1]; ++i)
       for (std::size_t j = i; j > start[v] && sorted[j] < sorted[j - 1]; --j) std::swap(sorted[j], sorted[j - 1]);
+  }
   keyed.swap(sorted);
+}
+
+/// Every directed edge of the triangles, from corner c to corner c + 1 of triangle f, as
+/// (edge_key, 3f + c), sorted: the faces of an undirected edge next to each other, in the order
+/// of their index. One list for the edge check, the fan check and the halfedge build.
+Keyed_edges sorted_directed_edges(const std::vector<std::array<std::uint32_t, 3>>& triangles) {
+  Keyed_edges keyed(3 * triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    for (int c = 0; c < 3; ++c)
+      keyed[3 * f + c] = {edge_key(triangles[f][c], triangles[f][(c + 1) % 3]), static_cast<std::uint32_t>(3 * f + c)};
+  sort_by_smallest_vertex(keyed, 32);
+  return keyed;
 }
 
 std::string point_text(const std::array<double, 3>& p) {
@@ -75,9 +102,7 @@ std::string face_text(const Polygon_soup& soup, const Triangle& t) {
   return point_text(soup.points[t[0]]) + ", " + point_text(soup.points[t[1]]) + ", " + point_text(soup.points[t[2]]);
 }
 
-double triangle_area(const Polygon_soup& soup, const Triangle& t) {
-  return polygon_area(soup, {t[0], t[1], t[2]});
-}
+double triangle_area(const Polygon_soup& soup, const Triangle& t) { return polygon_area(soup, t); }
 
 /// Exact duplicates of a point are one vertex (STL files and some exporters repeat them).
 void merge_duplicate_points(Polygon_soup& soup, Mesh_report& report) {
@@ -109,6 +134,14 @@ std::vector<Triangle> triangulate(const Polygon_soup& soup, const std::string& s
   std::vector<std::size_t> without_repeats;
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) {
     const std::vector<std::size_t>* corners = &soup.polygons[f];
+    // Most soups are triangles with three different corners: taken as they are, without the
+    // sorted copy below (a heap allocation per face).
+    if (corners->size() == 3 && (*corners)[0] != (*corners)[1] && (*corners)[1] != (*corners)[2] &&
+        (*corners)[0] != (*corners)[2]) {
+      triangles.push_back({static_cast<std::uint32_t>((*corners)[0]), static_cast<std::uint32_t>((*corners)[1]),
+                           static_cast<std::uint32_t>((*corners)[2])});
+      continue;
+    }
     std::vector<std::size_t> sorted = *corners;
     std::sort(sorted.begin(), sorted.end());
     if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
@@ -312,7 +345,7 @@ void remove_duplicate_faces(std::vector<Triangle>& triangles, Mesh_report& repor
     std::sort(t.begin(), t.end());
     keyed[f] = {(Key(t[0]) << 64) | (Key(t[1]) << 32) | Key(t[2]), static_cast<std::uint32_t>(f)};
   }
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_smallest_vertex(keyed, 64);
   std::vector<char> keep(triangles.size(), 1);
   for (std::size_t i = 1; i < keyed.size(); ++i)
     if (keyed[i].first == keyed[i - 1].first) keep[keyed[i].second] = 0, ++report.removed_duplicate_faces;
@@ -330,17 +363,11 @@ struct Edge_check {
 };
 
 /// Every undirected edge must lie in at most two triangles (else: an error when `strict`, counted
-/// otherwise), and whether the orientation is consistent.
-Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const std::string& source,
-                       bool strict) {
-  Keyed_edges edges;  // (edge_key, direction)
-  edges.reserve(triangles.size() * 3);
-  for (const auto& t : triangles)
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t a = t[c], b = t[(c + 1) % 3];
-      edges.push_back({edge_key(a, b), a < b ? 0u : 1u});
-    }
-  sort_by_edge_key(edges);
+/// otherwise), and whether the orientation is consistent. `edges` is sorted_directed_edges(triangles).
+Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& triangles, const Keyed_edges& edges,
+                       const std::string& source, bool strict) {
+  // Whether directed edge 3f + c runs from the smaller vertex to the larger one.
+  auto ascending = [&](std::uint32_t d) { return triangles[d / 3][d % 3] < triangles[d / 3][(d % 3 + 1) % 3]; };
   Edge_check check;
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
@@ -354,7 +381,7 @@ Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& tr
                                point_text(soup.points[a]) + " and " + std::to_string(b) + " " +
                                point_text(soup.points[b]) + " (in " + std::to_string(j - i) + " faces)");
     }
-    if (j - i == 2 && edges[i] == edges[i + 1]) check.consistent = false;
+    if (j - i == 2 && ascending(edges[i].second) == ascending(edges[i + 1].second)) check.consistent = false;
     i = j;
   }
   return check;
@@ -362,7 +389,9 @@ Edge_check check_edges(const Polygon_soup& soup, const std::vector<Triangle>& tr
 
 /// The first vertex whose faces do not form a single fan (faces joined through the edges at the
 /// vertex), or SIZE_MAX. Independent of the orientation; every edge must be in at most 2 faces.
-std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Triangle>& triangles) {
+/// `keyed` is sorted_directed_edges(triangles).
+std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Triangle>& triangles,
+                                      const Keyed_edges& keyed) {
   // Corner 3f+c is the vertex triangles[f][c] in face f; the corners of a vertex in the two faces
   // of an edge at it belong to the same fan.
   internal::Union_find fans(3 * triangles.size());
@@ -370,14 +399,9 @@ std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Tr
     const Triangle& t = triangles[f];
     return 3 * f + (t[0] == v ? 0u : t[1] == v ? 1u : 2u);
   };
-  Keyed_edges keyed;
-  keyed.reserve(3 * triangles.size());
-  for (std::uint32_t f = 0; f < triangles.size(); ++f)
-    for (int c = 0; c < 3; ++c) keyed.push_back({edge_key(triangles[f][c], triangles[f][(c + 1) % 3]), f});
-  sort_by_edge_key(keyed);
   for (std::size_t i = 0; i + 1 < keyed.size(); ++i) {
     if (keyed[i].first != keyed[i + 1].first) continue;
-    const std::uint32_t f = keyed[i].second, g = keyed[i + 1].second;
+    const std::uint32_t f = keyed[i].second / 3, g = keyed[i + 1].second / 3;
     for (std::uint32_t v : {static_cast<std::uint32_t>(keyed[i].first >> 32), static_cast<std::uint32_t>(keyed[i].first)})
       fans.unite(corner_of(f, v), corner_of(g, v));
   }
@@ -394,8 +418,8 @@ std::size_t first_non_manifold_vertex(std::size_t vertices, const std::vector<Tr
 /// edge is in more than two faces, or the surface is not orientable (a Moebius strip is cut
 /// open). Unless `strict`, the split vertices (one copy per fan, the faces at a non-manifold edge
 /// in separate sheets) are the repair; a non-orientable surface is refused either way.
-void reorient(Polygon_soup& soup, std::vector<Triangle>& triangles, const std::string& source, bool strict,
-              std::size_t non_manifold_edges, Mesh_report& report) {
+void reorient(Polygon_soup& soup, std::vector<Triangle>& triangles, const Keyed_edges& edges, const std::string& source,
+              bool strict, std::size_t non_manifold_edges, Mesh_report& report) {
   std::vector<Point_3> points;
   points.reserve(soup.points.size());
   for (const auto& p : soup.points) points.emplace_back(p[0], p[1], p[2]);
@@ -406,7 +430,7 @@ void reorient(Polygon_soup& soup, std::vector<Triangle>& triangles, const std::s
   const bool oriented = CGAL::Polygon_mesh_processing::orient_polygon_soup(points, polygons);
   const bool split = points.size() != point_count;
   if (split) {
-    const std::size_t v = non_manifold_edges > 0 ? SIZE_MAX : first_non_manifold_vertex(point_count, triangles);
+    const std::size_t v = non_manifold_edges > 0 ? SIZE_MAX : first_non_manifold_vertex(point_count, triangles, edges);
     if (v != SIZE_MAX && strict)
       throw Invalid_mesh_error(source + ": non-manifold vertex " + std::to_string(v) + " " + point_text(soup.points[v]) +
                                ": its faces form more than one fan");
@@ -487,14 +511,9 @@ void link_border_and_check_fans(const internal::Triangle_arrays& arrays, const s
 Mesh build_surface_mesh(const internal::Triangle_arrays& arrays, const std::string& source) {
   using Halfedge = Mesh::Halfedge_index;
   const std::size_t n = arrays.points.size(), m = arrays.triangles.size();
-  // Directed edge 3f+c runs from corner c to corner c+1 of triangle f. Sorting them by
-  // undirected key puts the two halves of an interior edge next to each other.
-  Keyed_edges keyed(3 * m);
-  for (std::size_t f = 0; f < m; ++f)
-    for (int c = 0; c < 3; ++c)
-      keyed[3 * f + c] = {edge_key(arrays.triangles[f][c], arrays.triangles[f][(c + 1) % 3]),
-                          static_cast<std::uint32_t>(3 * f + c)};
-  sort_by_edge_key(keyed);
+  // Directed edge 3f+c runs from corner c to corner c+1 of triangle f; the two halves of an
+  // interior edge are next to each other.
+  const Keyed_edges keyed = sorted_directed_edges(arrays.triangles);
   auto source_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][d % 3]; };
   auto target_of = [&](std::uint32_t d) { return arrays.triangles[d / 3][(d % 3 + 1) % 3]; };
 
@@ -610,15 +629,18 @@ internal::Triangle_arrays validated_triangles(Polygon_soup soup, const std::stri
   if (!strict) collapse_degenerate_triangles(soup, triangles, report);
   check_zero_area(soup, triangles, source);  // after the repair: none is left, unless its rounds ran out
   remove_duplicate_faces(triangles, report);
-  const Edge_check edges = check_edges(soup, triangles, source, strict);
-  report.cut_non_manifold_edges = edges.non_manifold;
-  // A strict reading finds non-manifold vertices while building the halfedges; a repairing one
-  // looks before, to split them with the soup orientation.
-  if (!edges.consistent || edges.non_manifold > 0 ||
-      (!strict && first_non_manifold_vertex(soup.points.size(), triangles) != SIZE_MAX))
-    reorient(soup, triangles, source, strict, edges.non_manifold, report);
-  else
-    fans_checked = !strict;  // removing components or unused points below keeps every fan
+  {
+    const Keyed_edges directed = sorted_directed_edges(triangles);
+    const Edge_check edges = check_edges(soup, triangles, directed, source, strict);
+    report.cut_non_manifold_edges = edges.non_manifold;
+    // A strict reading finds non-manifold vertices while building the halfedges; a repairing one
+    // looks before, to split them with the soup orientation.
+    if (!edges.consistent || edges.non_manifold > 0 ||
+        (!strict && first_non_manifold_vertex(soup.points.size(), triangles, directed) != SIZE_MAX))
+      reorient(soup, triangles, directed, source, strict, edges.non_manifold, report);
+    else
+      fans_checked = !strict;  // removing components or unused points below keeps every fan
+  }
   keep_components(soup, triangles, keep_all_components, report);
   remove_unreferenced_points(soup, triangles, report);
   if (triangles.empty())
