@@ -15,7 +15,8 @@ The peer's eigenvalues are checked against isomatch's (relative difference print
 solve the same problem.
 
 With --baseline OTHER, a second build (say the previous commit's) is timed in the same repeats,
-interleaved with the first: a before/after comparison on a machine whose speed drifts.
+interleaved with the first (the two take turns at going first): a before/after comparison on a machine
+whose speed drifts.
 
 Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] MESH_OR_FOLDER...
 A folder stands for its median mesh by vertex count (ties broken by file name).
@@ -160,14 +161,18 @@ def main():
         stages = {name: [] for name, _ in builds}
         our_values = {}
         with tempfile.TemporaryDirectory() as scratch:
-            for _ in range(args.repeats):
+            for repeat in range(args.repeats):
                 start = time.perf_counter()
                 peer_values = peer_solve(stiffness, unit_mass, args.k)
                 peer.append(time.perf_counter() - start)
                 start = time.perf_counter()
                 peer_solve(stiffness, unit_mass, args.k, vectors=False)
                 peer_values_only.append(time.perf_counter() - start)
-                for name, executable in builds:
+                # The builds take turns at going first. On a virtual machine whose host takes freed
+                # memory back after a second or two, a process's first touch of its memory costs up
+                # to 1-2 ms per MB, but almost nothing right after another process has freed some:
+                # the run after a describe is faster than the run after the in-process peer.
+                for name, executable in builds if repeat % 2 == 0 else builds[::-1]:
                     seconds, out = run_seconds([executable, "spectrum", path, "--k", str(args.k), "--json"])
                     ours[name].append(seconds)
                     our_values[name] = np.array(json.loads(out)["eigenvalues"]) * area
