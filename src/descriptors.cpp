@@ -185,9 +185,11 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in
   // about the time of the longer one). Neither reads the other's data, so the results are the
   // same bits as one after the other.
+  // The spectrum's multiplicity check is left for later (below).
+  Multiplicity_check check;
   auto compute_spectrum = [&] {
     const Clock::time_point start = Clock::now();
-    a.spectrum = laplace_beltrami_spectrum(mesh, spectrum);
+    a.spectrum = laplace_beltrami_spectrum(mesh, spectrum, check);
     descriptor.timings.spectrum = seconds(start, Clock::now());
   };
   auto compute_esig = [&] {
@@ -208,16 +210,40 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   compute_esig();
   compute_links();
 #endif
-  const Clock::time_point t2 = Clock::now();
 
   Sampling_options sampling = sampling_options(p);
   // A spectral descriptor reads Q's geodesic distances nowhere (its distances come from the
   // embedding), so every sampling but the chi^2 test of `ours` can do without them.
   sampling.geodesic_fields = !spectral_distance;
-  if (anchored) a.anchors = select_anchors(mesh, links, a.spectrum, a.graph, sampling, critical_point_options(p));
-  const Clock::time_point t3 = Clock::now();
-  a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
-  const Clock::time_point t4 = Clock::now();
+  Clock::time_point t2, t3, t4;
+  auto anchors_and_samples = [&] {
+    t2 = Clock::now();
+    if (anchored) a.anchors = select_anchors(mesh, links, a.spectrum, a.graph, sampling, critical_point_options(p));
+    t3 = Clock::now();
+    a.samples = sample_shape(mesh, a.graph, a.anchors, sampling);
+    t4 = Clock::now();
+  };
+  // The multiplicity check (an LDL^T factorization, about a tenth of the spectrum's time on
+  // michael0) needs only the solver's state, the anchors and samples only the eigenfunctions: on
+  // two cores they run side by side. If the check finds a missed copy of a repeated eigenvalue
+  // (rare), the completed spectrum replaces the one the sampling saw, which is then done again:
+  // the result is always that of the checked spectrum.
+  bool confirmed = true;
+  auto run_check = [&] {
+    const Clock::time_point start = Clock::now();
+    confirmed = check.confirms();
+    descriptor.timings.multiplicity_check = seconds(start, Clock::now());
+  };
+#if defined(ISOMATCH_HAS_TBB)
+  tbb::parallel_invoke(run_check, anchors_and_samples);
+#else
+  run_check();
+  anchors_and_samples();
+#endif
+  if (!confirmed) {
+    a.spectrum = check.completed_spectrum();
+    anchors_and_samples();
+  }
   assemble_descriptor(mesh, p, a, descriptor);
   const Clock::time_point t5 = Clock::now();
 

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <memory>
+#include <stdexcept>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -261,48 +263,85 @@ Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pa
   return cholesky.permutationPinv() * permuted;
 }
 
+/// Back to the mesh's own scale (lambda / area, f / sqrt(area)) and the eigenfunctions' signs.
+void to_mesh_scale(Spectrum& spectrum, double area) {
+  for (double& lambda : spectrum.eigenvalues) lambda /= area;
+  spectrum.eigenfunctions /= std::sqrt(area);
+  fix_signs(spectrum.eigenfunctions);
+  spectrum.area = area;
+}
+
+}  // namespace
+
+/// A sparse solve: the unit-area matrices permuted by the Cholesky factorization's ordering, the
+/// factor, the Ritz pairs; what its multiplicity check needs of it, and its mesh and settings.
+struct Multiplicity_check::State {
+  Fem_matrices unit;  ///< P S P^T and P B P^T, B / area
+  std::unique_ptr<Cholesky> cholesky = std::make_unique<Cholesky>();  ///< of P (S - sigma B) P^T
+  Ritz_pairs pairs;
+  int m = 0, k = 0;   ///< eigenvalues, eigenfunctions
+  Spectrum_options options;
+  const Triangle_arrays* mesh = nullptr;
+  double area = 0;
+  Spectrum tally;     ///< the solver's counters (no eigenpairs)
+
+  /// The spectrum of `pairs` at the mesh's scale.
+  Spectrum spectrum() const {
+    Spectrum spectrum = tally;
+    spectrum.eigenvalues.resize(m);
+    for (int i = 0; i < m; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
+    spectrum.eigenfunctions = eigenfunctions_of(*cholesky, pairs, k);
+    to_mesh_scale(spectrum, area);
+    return spectrum;
+  }
+  bool confirms() const { return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m); }
+  /// Adds the copies of repeated eigenvalues that the solve missed (the count did not confirm).
+  void recover() {
+    // The search deflates every eigenvector found: solved again with all of them (rare: the
+    // count disagrees only for repeated eigenvalues the first Krylov space missed).
+    if (pairs.g.cols() < m) pairs = block_ritz_pairs(*cholesky, unit.mass, m, m, options, tally);
+    const Shift_invert_operator op(*cholesky, unit.mass);
+    recover_missed_copies(op, m, options, pairs, tally);
+  }
+};
+
+namespace {
+
 /// The m smallest eigenvalues of S f = lambda B f on the unit-area mesh by shift-invert Lanczos,
-/// and the first k <= m eigenfunctions. `unit` (S and B) is left permuted by the Cholesky
-/// factorization's ordering.
-Spectrum sparse_spectrum(Fem_matrices& unit, int m, int k, const Spectrum_options& options) {
+/// and the first k <= m eigenfunctions: the Ritz pairs in `state`, before their multiplicity
+/// check. `state.unit` holds S and B and is left permuted by the Cholesky factorization's ordering.
+void sparse_ritz_pairs(Multiplicity_check::State& state) {
+  Fem_matrices& unit = state.unit;
   const Eigen::Index n = unit.stiffness.rows();
-  Spectrum spectrum;
   // The shifted matrix is a temporary: the factor is all that is kept of it.
-  const Cholesky cholesky(Sparse(unit.stiffness - unit_area_shift * unit.mass));
-  if (cholesky.info() != Eigen::Success)
+  state.cholesky->compute(Sparse(unit.stiffness - unit_area_shift * unit.mass));
+  if (state.cholesky->info() != Eigen::Success)
     throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
                        "(the mesh may have badly shaped triangles)");
   // Only P S P^T and P B P^T are used from here on (the operator; the inertia count, which
   // factors them in that order): they replace S and B rather than living next to them through
   // the solve (4.4 MB of describe michael0's peak memory).
   for (Sparse* matrix : {&unit.stiffness, &unit.mass}) {
-    Sparse permuted = permuted_symmetric(*matrix, cholesky.permutationP());
+    Sparse permuted = permuted_symmetric(*matrix, state.cholesky->permutationP());
     matrix->swap(permuted);  // Eigen 3.4's SparseMatrix has no move assignment
   }
-  const Sparse& permuted_mass = unit.mass;
   // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
-  require_diagonal_first(cholesky.matrixL().nestedExpression());
-  Shift_invert_operator op(cholesky, permuted_mass);
+  require_diagonal_first(state.cholesky->matrixL().nestedExpression());
 
-  const bool block = options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
-  Ritz_pairs pairs = block ? block_ritz_pairs(cholesky, permuted_mass, m, k, options, spectrum)
-                           : spectra_ritz_pairs(op, m, options, spectrum);
-  if (!inertia_confirms_found(unit.stiffness, permuted_mass, pairs.nu, m)) {
-    // The search deflates every eigenvector found: solved again with all of them (rare: the
-    // count disagrees only for repeated eigenvalues the first Krylov space missed).
-    if (pairs.g.cols() < m) pairs = block_ritz_pairs(cholesky, permuted_mass, m, m, options, spectrum);
-    recover_missed_copies(op, m, options, pairs, spectrum);
+  const int m = state.m;
+  const bool block = state.options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
+  if (block) {
+    state.pairs = block_ritz_pairs(*state.cholesky, unit.mass, m, state.k, state.options, state.tally);
+  } else {
+    Shift_invert_operator op(*state.cholesky, unit.mass);
+    state.pairs = spectra_ritz_pairs(op, m, state.options, state.tally);
   }
-
-  spectrum.eigenvalues.resize(m);
-  for (int i = 0; i < m; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
-  spectrum.eigenfunctions = eigenfunctions_of(cholesky, pairs, k);
-  return spectrum;
 }
 
-}  // namespace
-
-Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options) {
+/// laplace_beltrami_spectrum(); with `unchecked`, a sparse solve's multiplicity check is left to
+/// the caller: its state is put there (and stays null for a dense solve, which needs no check).
+Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options,
+                        std::unique_ptr<Multiplicity_check::State>* unchecked) {
   const Eigen::Index n = static_cast<Eigen::Index>(mesh.number_of_vertices());
   const int k = options.number_of_eigenfunctions;
   const int m = std::max(k, options.number_of_eigenvalues);
@@ -315,7 +354,9 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");
   // Working on the unit-area mesh: S (scale-invariant), B/area, eigenvalues area * lambda.
-  Fem_matrices unit = fem_matrices(mesh, options.lumped_mass);
+  auto state = std::make_unique<Multiplicity_check::State>();
+  state->unit = fem_matrices(mesh, options.lumped_mass);
+  Fem_matrices& unit = state->unit;
   unit.mass /= area;
   for (Eigen::Index i = 0; i < unit.stiffness.outerSize(); ++i)
     for (Sparse::InnerIterator it(unit.stiffness, i); it; ++it)
@@ -323,14 +364,58 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
         throw Invalid_mesh_error("mesh: non-finite cotangent weight at vertex " + std::to_string(it.row()) +
                                  " (degenerate triangle)");
 
-  Spectrum spectrum = n <= dense_solver_size ? dense_spectrum(unit.stiffness, unit.mass, m, k)
-                                             : sparse_spectrum(unit, m, k, options);
-  // Back to the mesh's own scale: lambda / area, f / sqrt(area).
-  for (double& lambda : spectrum.eigenvalues) lambda /= area;
-  spectrum.eigenfunctions /= std::sqrt(area);
-  fix_signs(spectrum.eigenfunctions);
-  spectrum.area = area;
-  return spectrum;
+  if (n <= dense_solver_size) {  // cannot miss a multiplicity: nothing left to check
+    Spectrum spectrum = dense_spectrum(unit.stiffness, unit.mass, m, k);
+    to_mesh_scale(spectrum, area);
+    return spectrum;
+  }
+  state->m = m;
+  state->k = k;
+  state->options = options;
+  state->area = area;
+  sparse_ritz_pairs(*state);
+  if (unchecked) {
+    // The check needs only the matrices and the eigenvalues: the factor and the Lanczos vectors
+    // (16 and 9 MB for describe michael0) are freed before it. In the rare case that it does not
+    // confirm, the mesh is solved again, checked at once (completed_spectrum).
+    Spectrum spectrum = state->spectrum();
+    state->cholesky.reset();
+    state->pairs.g.resize(0, 0);
+    state->mesh = &mesh;
+    *unchecked = std::move(state);
+    return spectrum;
+  }
+  // Checked before the eigenfunctions are formed: the inertia count's factor is not alive next to them.
+  if (!state->confirms()) state->recover();
+  return state->spectrum();
+}
+
+}  // namespace
+
+Multiplicity_check::Multiplicity_check() = default;
+Multiplicity_check::~Multiplicity_check() = default;
+
+bool Multiplicity_check::confirms() {
+  if (!m_state) return true;
+  if (!m_state->confirms()) return false;
+  m_state.reset();  // the factor and the matrices are not needed any more
+  return true;
+}
+
+Spectrum Multiplicity_check::completed_spectrum() {
+  if (!m_state) throw std::logic_error("Multiplicity_check::completed_spectrum: no unconfirmed spectrum");
+  const std::unique_ptr<State> state = std::move(m_state);
+  return solve_spectrum(*state->mesh, state->options, nullptr);
+}
+
+Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options) {
+  return solve_spectrum(mesh, options, nullptr);
+}
+
+Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options,
+                                   Multiplicity_check& check) {
+  check.m_state.reset();
+  return solve_spectrum(mesh, options, &check.m_state);
 }
 
 }  // namespace internal

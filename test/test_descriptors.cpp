@@ -681,6 +681,30 @@ BOOST_AUTO_TEST_CASE(describing_twice_gives_identical_files) {
   BOOST_TEST((read_bytes(folder.file("first.isod")) == read_bytes(folder.file("second.isod"))));
 }
 
+BOOST_AUTO_TEST_CASE(describe_uses_the_checked_spectrum) {
+  // describe_shape runs the spectrum's multiplicity check beside the sampling. On a sphere the
+  // check finds copies of repeated eigenvalues that Lanczos missed: the completed spectrum
+  // replaces the one the sampling first saw, and the sampling is done again on it. Either way
+  // the analysis holds laplace_beltrami_spectrum()'s spectrum.
+  const Mesh sphere = make_icosphere(4), torus = make_torus(2.0, 0.7, 60, 24);
+  for (const Mesh* shape : {&sphere, &torus}) {
+    const Mesh& mesh = *shape;
+    const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
+    const Descriptor_parameters p;
+    Shape_analysis analysis;
+    const Shape_descriptor descriptor = internal::describe_shape(arrays, p, &analysis);
+    Spectrum_options options;
+    options.number_of_eigenfunctions = std::max(p.number_of_eigenfunctions, p.distance_eigenfunctions);
+    options.number_of_eigenvalues = eigenvalues_stored(p);
+    const Spectrum checked = internal::laplace_beltrami_spectrum(arrays, options);
+    BOOST_TEST(analysis.spectrum.eigenvalues == checked.eigenvalues);
+    BOOST_TEST((analysis.spectrum.eigenfunctions == checked.eigenfunctions));
+    BOOST_TEST(analysis.spectrum.recovered_multiplicities == checked.recovered_multiplicities);
+    BOOST_TEST((checked.recovered_multiplicities > 0) == (shape == &sphere));
+    BOOST_TEST(descriptor.eigenvalues == checked.eigenvalues);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   Temporary_folder folder("descriptors");
   const Shape_descriptor& d = synthetic_shape().descriptor;

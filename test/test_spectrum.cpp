@@ -420,6 +420,48 @@ BOOST_AUTO_TEST_CASE(eigenvalues_without_their_eigenfunctions_equal_the_full_sol
       Parameter_error);
 }
 
+BOOST_AUTO_TEST_CASE(a_deferred_multiplicity_check_gives_the_checked_spectrum) {
+  // The check left to the caller (describe_shape's Multiplicity_check): where the inertia count
+  // confirms (a bumped rectangle), the spectrum returned before it is the checked spectrum bit for
+  // bit; where it does not (eight spheres, eight-fold eigenvalues that the first Krylov space
+  // misses), completed_spectrum() is; a dense solve needs no check.
+  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40);
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> bump(-0.02, 0.02);
+  for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
+  Mesh spheres = make_icosphere(3);
+  for (int c = 1; c < 8; ++c) {
+    Mesh other = make_icosphere(3);
+    for (auto v : other.vertices()) other.point(v) = other.point(v) + Kernel::Vector_3(4.0 * c, 0, 0);
+    spheres.join(other);
+  }
+  const Mesh small = make_icosphere(2);
+  auto same_bits = [](const Spectrum& a, const Spectrum& b) {
+    return a.eigenvalues == b.eigenvalues && a.eigenfunctions.rows() == b.eigenfunctions.rows() &&
+           a.eigenfunctions.cols() == b.eigenfunctions.cols() && a.eigenfunctions == b.eigenfunctions &&
+           a.recovered_multiplicities == b.recovered_multiplicities;
+  };
+  for (const Mesh* mesh : {static_cast<const Mesh*>(&rectangle), static_cast<const Mesh*>(&spheres), &small}) {
+    const auto arrays = internal::to_triangle_arrays(*mesh, parameters::default_values());
+    Spectrum_options options;
+    options.number_of_eigenfunctions = 6;
+    options.number_of_eigenvalues = 18;
+    const Spectrum checked = internal::laplace_beltrami_spectrum(arrays, options);
+    internal::Multiplicity_check check;
+    const Spectrum unchecked = internal::laplace_beltrami_spectrum(arrays, options, check);
+    const bool confirmed = check.confirms();
+    BOOST_TEST(confirmed == (mesh != &spheres));
+    if (confirmed) {
+      BOOST_TEST(same_bits(unchecked, checked));
+      BOOST_CHECK_THROW(check.completed_spectrum(), std::logic_error);
+    } else {
+      BOOST_TEST(checked.recovered_multiplicities > 0);
+      BOOST_TEST(unchecked.recovered_multiplicities == 0);
+      BOOST_TEST(same_bits(check.completed_spectrum(), checked));
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(spectrum_bits_do_not_depend_on_the_number_of_threads) {
   // The block solver's Gram-Schmidt passes run over fixed row chunks in parallel, summed in
   // chunk order: one thread and every core give the same bits.

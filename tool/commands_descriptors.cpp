@@ -189,6 +189,7 @@ int run_describe(int argc, char** argv) {
         .key("references").value(std::uint64_t(descriptor.number_of_references()))
         .key("seconds").begin_object()
         .key("spectrum").value(t.spectrum)
+        .key("multiplicity_check").value(t.multiplicity_check)
         .key("esig").value(t.esig)
         .key("sampling").value(t.critical_points + t.sampling)
         .key("descriptors").value(t.descriptors)
@@ -200,8 +201,9 @@ int run_describe(int argc, char** argv) {
     std::cout << descriptor.name << ": " << descriptor.anchors << " anchors (from " << descriptor.critical_points
               << " extrema), " << descriptor.samples.size() << " samples, " << descriptor.number_of_references()
               << " reference points -> " << args.value("o") << "\n"
-              << std::setprecision(3) << "seconds: spectrum " << t.spectrum << ", eSIG " << t.esig << ", sampling "
-              << t.critical_points + t.sampling << ", descriptors " << t.descriptors << ", total " << total << "\n";
+              << std::setprecision(3) << "seconds: spectrum " << t.spectrum << " (its multiplicity check " << t.multiplicity_check
+              << ", beside the sampling), eSIG " << t.esig << ", sampling " << t.critical_points + t.sampling
+              << ", descriptors " << t.descriptors << ", total " << total << "\n";
   }
   return exit_success;
 }

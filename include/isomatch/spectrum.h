@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -56,6 +57,38 @@ struct Spectrum_options {
 namespace internal {
 /// The compiled core: every face-graph overload ends here.
 Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options);
+
+/// The multiplicity check of a spectrum (Sylvester's law of inertia, an LDL^T factorization of
+/// S - tau B; see laplace_beltrami_spectrum()), left to a caller that has work to do on the
+/// spectrum meanwhile: describe_shape() computes the anchors and the sample set beside it.
+class Multiplicity_check {
+ public:
+  Multiplicity_check();
+  ~Multiplicity_check();
+  Multiplicity_check(const Multiplicity_check&) = delete;
+  Multiplicity_check& operator=(const Multiplicity_check&) = delete;
+
+  /// Whether the spectrum returned with this check missed no eigenvalue: the usual answer, which
+  /// frees the solver's factor and matrices. True at once after a dense solve.
+  bool confirms();
+  /// The spectrum with the copies of repeated eigenvalues the solve missed, for when confirms()
+  /// was false: laplace_beltrami_spectrum(mesh, options), solved again (rare: on the 83 TOSCA
+  /// meshes and the synthetic database the count always confirms; exactly symmetric meshes such
+  /// as spheres do not).
+  Spectrum completed_spectrum();
+
+  struct State;  ///< the solver's factor, matrices and Ritz pairs (spectrum.cpp)
+
+ private:
+  friend Spectrum laplace_beltrami_spectrum(const Triangle_arrays&, const Spectrum_options&, Multiplicity_check&);
+  std::unique_ptr<State> m_state;
+};
+
+/// laplace_beltrami_spectrum(mesh, options) before its multiplicity check, which `check` then
+/// runs: the same spectrum when check.confirms(), otherwise check.completed_spectrum(). `mesh`
+/// must outlive the check.
+Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_options& options,
+                                   Multiplicity_check& check);
 }  // namespace internal
 
 /**
