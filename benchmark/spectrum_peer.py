@@ -18,7 +18,14 @@ With --baseline OTHER, a second build (say the previous commit's) is timed in th
 interleaved with the first (the two take turns at going first): a before/after comparison on a machine
 whose speed drifts.
 
-Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] MESH_OR_FOLDER...
+Each timed isomatch process follows an untimed run of the same command (--no-warm-up: not). On
+the project's virtual machines memory that a process has just freed is cheap for the next one,
+while memory the host has taken back (a second or two later) costs up to 1-2 ms per MB at first
+touch, up to 0.08 s of `isomatch spectrum michael0` (peak 63 MB): which of the two a run gets
+depended on what ran before it. The peer, solving in this Python process again and again, gets the
+cheap kind; after the warm-up so does isomatch, and the two builds get the same.
+
+Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] [--no-warm-up] MESH_OR_FOLDER...
 A folder stands for its median mesh by vertex count (ties broken by file name).
 """
 import argparse
@@ -129,7 +136,9 @@ def peer_solve(stiffness, unit_mass, k, vectors=True):
     return np.sort(found[0] if vectors else found)
 
 
-def run_seconds(command):
+def run_seconds(command, warm_up=False):
+    if warm_up:
+        subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.perf_counter()
     done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seconds = time.perf_counter() - start
@@ -145,6 +154,8 @@ def main():
     parser.add_argument("--k", type=int, default=11, help="eigenpairs of `isomatch spectrum` and of the peer")
     parser.add_argument("--no-describe", action="store_true", help="time the spectrum only")
     parser.add_argument("--baseline", help="a second isomatch executable (another build), timed in the same repeats")
+    parser.add_argument("--no-warm-up", action="store_true",
+                        help="time every isomatch process without an untimed run of the same command before it")
     parser.add_argument("meshes", nargs="+")
     args = parser.parse_args()
 
@@ -168,17 +179,16 @@ def main():
                 start = time.perf_counter()
                 peer_solve(stiffness, unit_mass, args.k, vectors=False)
                 peer_values_only.append(time.perf_counter() - start)
-                # The builds take turns at going first. On a virtual machine whose host takes freed
-                # memory back after a second or two, a process's first touch of its memory costs up
-                # to 1-2 ms per MB, but almost nothing right after another process has freed some:
-                # the run after a describe is faster than the run after the in-process peer.
+                # The builds take turns at going first (what ran before a process matters on a
+                # virtual machine; see the warm-up above).
                 for name, executable in builds if repeat % 2 == 0 else builds[::-1]:
-                    seconds, out = run_seconds([executable, "spectrum", path, "--k", str(args.k), "--json"])
+                    seconds, out = run_seconds([executable, "spectrum", path, "--k", str(args.k), "--json"],
+                                               not args.no_warm_up)
                     ours[name].append(seconds)
                     our_values[name] = np.array(json.loads(out)["eigenvalues"]) * area
                     if not args.no_describe:
                         seconds, out = run_seconds([executable, "describe", path, "--json",
-                                                    "-o", os.path.join(scratch, "shape.isod")])
+                                                    "-o", os.path.join(scratch, "shape.isod")], not args.no_warm_up)
                         describe[name].append(seconds)
                         stages[name].append(json.loads(out)["seconds"])
         peer_median = statistics.median(peer)
