@@ -263,13 +263,10 @@ std::vector<std::vector<std::pair<std::uint32_t, double>>> elimination_neighbour
     grid[s] = {key_of(cell_of(c.positions[s], 0), cell_of(c.positions[s], 1), cell_of(c.positions[s], 2)), s};
   std::sort(grid.begin(), grid.end());
   std::vector<std::vector<std::pair<std::uint32_t, double>>> near(m);
-  // The queries in grid order too: consecutive ones search the same part of the grid, which then
-  // stays in cache (a third less time on cat7's 32,000 candidates than in generation order).
   parallel_blocks(
       m, threads, [] { return 0; },
       [&](int, std::size_t begin, std::size_t end) {
-        for (std::size_t query = begin; query < end; ++query) {
-          const std::uint32_t i = grid[query].second;
+        for (auto i = static_cast<std::uint32_t>(begin); i < end; ++i) {
           const Vec3& p = c.positions[i];
           const std::int64_t cx = cell_of(p, 0), cy = cell_of(p, 1), cz = cell_of(p, 2);
           for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x)
