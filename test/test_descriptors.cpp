@@ -7,6 +7,7 @@
 #include <isomatch/matching.h>
 #include <isomatch/sampling.h>
 #include <isomatch/shape_generators.h>
+#include <isomatch/threads.h>
 
 #include <Eigen/Dense>
 #include <boost/crc.hpp>
@@ -703,6 +704,18 @@ BOOST_AUTO_TEST_CASE(describe_uses_the_checked_spectrum) {
     BOOST_TEST((checked.recovered_multiplicities > 0) == (shape == &sphere));
     BOOST_TEST(descriptor.eigenvalues == checked.eigenvalues);
   }
+}
+
+BOOST_AUTO_TEST_CASE(describe_bits_do_not_depend_on_the_number_of_threads) {
+  // describe_shape runs the spectrum beside the eSIG and the multiplicity check beside the
+  // sampling; on one thread they run one after the other, with the same bytes.
+  Temporary_folder folder("descriptor_threads");
+  const Mesh mesh = make_torus(2.0, 0.7, 90, 36);
+  set_thread_limit(1);
+  write_descriptor(folder.file("one.isod"), describe_shape(mesh, Descriptor_parameters{}));
+  set_thread_limit(0);
+  write_descriptor(folder.file("all.isod"), describe_shape(mesh, Descriptor_parameters{}));
+  BOOST_TEST((read_bytes(folder.file("one.isod")) == read_bytes(folder.file("all.isod"))));
 }
 
 BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
