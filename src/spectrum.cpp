@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <initializer_list>
 #include <memory>
-#include <stdexcept>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -277,11 +277,11 @@ void to_mesh_scale(Spectrum& spectrum, double area) {
 /// factor, the Ritz pairs; what its multiplicity check needs of it, and its mesh and settings.
 struct Multiplicity_check::State {
   Fem_matrices unit;  ///< P S P^T and P B P^T, B / area
-  std::unique_ptr<Cholesky> cholesky = std::make_unique<Cholesky>();  ///< of P (S - sigma B) P^T
+  std::unique_ptr<Cholesky> cholesky;  ///< of P (S - sigma B) P^T
   Ritz_pairs pairs;
   int m = 0, k = 0;   ///< eigenvalues, eigenfunctions
   Spectrum_options options;
-  const Triangle_arrays* mesh = nullptr;
+  const Triangle_arrays* mesh = nullptr;  ///< solved again if the check does not confirm
   double area = 0;
   Spectrum tally;     ///< the solver's counters (no eigenpairs)
 
@@ -354,8 +354,11 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
   const double area = surface_area(mesh);
   if (!(area > 0) || !std::isfinite(area)) throw Invalid_mesh_error("mesh: zero or non-finite surface area");
   // Working on the unit-area mesh: S (scale-invariant), B/area, eigenvalues area * lambda.
-  auto state = std::make_unique<Multiplicity_check::State>();
-  state->unit = fem_matrices(mesh, options.lumped_mass);
+  // The matrices initialize the state's member directly: assigned, Eigen 3.4's SparseMatrix
+  // (no move assignment) would be copied.
+  std::unique_ptr<Multiplicity_check::State> state(new Multiplicity_check::State{
+      fem_matrices(mesh, options.lumped_mass), std::make_unique<Cholesky>(), Ritz_pairs{}, m, k, options, &mesh, area,
+      Spectrum{}});
   Fem_matrices& unit = state->unit;
   unit.mass /= area;
   for (Eigen::Index i = 0; i < unit.stiffness.outerSize(); ++i)
@@ -369,10 +372,6 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
     to_mesh_scale(spectrum, area);
     return spectrum;
   }
-  state->m = m;
-  state->k = k;
-  state->options = options;
-  state->area = area;
   sparse_ritz_pairs(*state);
   if (unchecked) {
     // The check needs only the matrices and the eigenvalues: the factor and the Lanczos vectors
@@ -381,7 +380,6 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
     Spectrum spectrum = state->spectrum();
     state->cholesky.reset();
     state->pairs.g.resize(0, 0);
-    state->mesh = &mesh;
     *unchecked = std::move(state);
     return spectrum;
   }
