@@ -85,6 +85,24 @@ bool identical(const Eigen::SparseMatrix<double>& a, const Eigen::SparseMatrix<d
          std::memcmp(a.valuePtr(), b.valuePtr(), nnz * sizeof(double)) == 0;
 }
 
+/// Three meshes for the solver's paths: a bumped rectangle (simple eigenvalues, sparse solve),
+/// eight copies of a sphere (eight-fold eigenvalues that the first block Krylov space does not
+/// hold in full, so that the multiplicity check has to recover copies), and a mesh small enough
+/// for the dense solver.
+struct Solver_test_meshes {
+  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40), spheres = make_icosphere(3), small = make_icosphere(2);
+  Solver_test_meshes() {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> bump(-0.02, 0.02);
+    for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
+    for (int c = 1; c < 8; ++c) {
+      Mesh other = make_icosphere(3);
+      for (auto v : other.vertices()) other.point(v) = other.point(v) + Kernel::Vector_3(4.0 * c, 0, 0);
+      spheres.join(other);
+    }
+  }
+};
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(fem_assembly_equals_the_triplet_assembly_bit_for_bit) {
@@ -381,17 +399,8 @@ BOOST_AUTO_TEST_CASE(eigenvalues_without_their_eigenfunctions_equal_the_full_sol
   // eigenvalues); on eight copies of a sphere, whose eight-fold eigenvalues the first block
   // Krylov space does not hold in full (the multiplicity check needs every eigenvector found,
   // so the solve is repeated with them); and on a mesh small enough for the dense solver.
-  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40);
-  std::mt19937 rng(23);
-  std::uniform_real_distribution<double> bump(-0.02, 0.02);
-  for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
-  Mesh spheres = make_icosphere(3);
-  for (int c = 1; c < 8; ++c) {
-    Mesh other = make_icosphere(3);
-    for (auto v : other.vertices()) other.point(v) = other.point(v) + Kernel::Vector_3(4.0 * c, 0, 0);
-    spheres.join(other);
-  }
-  const Mesh small = make_icosphere(2);
+  const Solver_test_meshes meshes;
+  const Mesh &rectangle = meshes.rectangle, &spheres = meshes.spheres, &small = meshes.small;
   for (const Mesh* mesh : {static_cast<const Mesh*>(&rectangle), static_cast<const Mesh*>(&spheres), &small}) {
     const auto arrays = internal::to_triangle_arrays(*mesh, parameters::default_values());
     Spectrum_options options;
@@ -425,17 +434,8 @@ BOOST_AUTO_TEST_CASE(a_deferred_multiplicity_check_gives_the_checked_spectrum) {
   // confirms (a bumped rectangle), the spectrum returned before it is the checked spectrum bit for
   // bit; where it does not (eight spheres, eight-fold eigenvalues that the first Krylov space
   // misses), completed_spectrum() is; a dense solve needs no check.
-  Mesh rectangle = make_rectangle(2.0, 1.3, 60, 40);
-  std::mt19937 rng(29);
-  std::uniform_real_distribution<double> bump(-0.02, 0.02);
-  for (auto v : rectangle.vertices()) rectangle.point(v) = rectangle.point(v) + Kernel::Vector_3(0, 0, bump(rng));
-  Mesh spheres = make_icosphere(3);
-  for (int c = 1; c < 8; ++c) {
-    Mesh other = make_icosphere(3);
-    for (auto v : other.vertices()) other.point(v) = other.point(v) + Kernel::Vector_3(4.0 * c, 0, 0);
-    spheres.join(other);
-  }
-  const Mesh small = make_icosphere(2);
+  const Solver_test_meshes meshes;
+  const Mesh &rectangle = meshes.rectangle, &spheres = meshes.spheres, &small = meshes.small;
   auto same_bits = [](const Spectrum& a, const Spectrum& b) {
     return a.eigenvalues == b.eigenvalues && a.eigenfunctions.rows() == b.eigenfunctions.rows() &&
            a.eigenfunctions.cols() == b.eigenfunctions.cols() && a.eigenfunctions == b.eigenfunctions &&
