@@ -25,7 +25,8 @@ touch, up to 0.08 s of `isomatch spectrum michael0` (peak 63 MB): which of the t
 depended on what ran before it. The peer, solving in this Python process again and again, gets the
 cheap kind; after the warm-up so does isomatch, and the two builds get the same.
 
-Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] [--no-warm-up] MESH_OR_FOLDER...
+Usage: spectrum_peer.py --isomatch build/isomatch [--baseline OTHER] [--repeats 3] [--k 11] [--no-warm-up]
+                        MESH_OR_FOLDER...
 A folder stands for its median mesh by vertex count (ties broken by file name).
 """
 import argparse

@@ -184,8 +184,7 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
   // The eSIG does not depend on the spectrum, and the spectrum's Lanczos iteration is sequential:
   // with TBB the two are computed at once (one core each on two cores; describe michael0 in
   // about the time of the longer one). Neither reads the other's data, so the results are the
-  // same bits as one after the other.
-  // The spectrum's multiplicity check is left for later (below).
+  // same bits as one after the other. The spectrum's multiplicity check is left for later (below).
   Multiplicity_check check;
   auto compute_spectrum = [&] {
     const Clock::time_point start = Clock::now();

@@ -329,7 +329,8 @@ void sparse_ritz_pairs(Multiplicity_check::State& state) {
   require_diagonal_first(state.cholesky->matrixL().nestedExpression());
 
   const int m = state.m;
-  const bool block = state.options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
+  const bool block =
+      state.options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
   if (block) {
     state.pairs = block_ritz_pairs(*state.cholesky, unit.mass, m, state.k, state.options, state.tally);
   } else {

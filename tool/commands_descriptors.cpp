@@ -201,9 +201,9 @@ int run_describe(int argc, char** argv) {
     std::cout << descriptor.name << ": " << descriptor.anchors << " anchors (from " << descriptor.critical_points
               << " extrema), " << descriptor.samples.size() << " samples, " << descriptor.number_of_references()
               << " reference points -> " << args.value("o") << "\n"
-              << std::setprecision(3) << "seconds: spectrum " << t.spectrum << " (its multiplicity check " << t.multiplicity_check
-              << ", beside the sampling), eSIG " << t.esig << ", sampling " << t.critical_points + t.sampling
-              << ", descriptors " << t.descriptors << ", total " << total << "\n";
+              << std::setprecision(3) << "seconds: spectrum " << t.spectrum << " (its multiplicity check "
+              << t.multiplicity_check << ", beside the sampling), eSIG " << t.esig << ", sampling "
+              << t.critical_points + t.sampling << ", descriptors " << t.descriptors << ", total " << total << "\n";
   }
   return exit_success;
 }

@@ -36,13 +36,13 @@ int eigenvalues_stored(const Descriptor_parameters& parameters);
 /// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
 /// than the sum of the stages.
 struct Stage_timings {
-  double spectrum = 0;         ///< the Laplace-Beltrami eigenpairs, before their multiplicity check
+  double spectrum = 0;            ///< the Laplace-Beltrami eigenpairs, before their multiplicity check
   double multiplicity_check = 0;  ///< the spectrum's inertia count (beside the critical points and sampling)
-  double critical_points = 0;  ///< critical points and the anchors' clustering
-  double esig = 0;             ///< the eSIG
-  double sampling = 0;         ///< the sample set Q
-  double descriptors = 0;      ///< PSSDs, reference distances, FV and sorted features
-  double total = 0;            ///< the whole describe_shape(), reading excluded
+  double critical_points = 0;     ///< critical points and the anchors' clustering
+  double esig = 0;                ///< the eSIG
+  double sampling = 0;            ///< the sample set Q
+  double descriptors = 0;         ///< PSSDs, reference distances, FV and sorted features
+  double total = 0;               ///< the whole describe_shape(), reading excluded
 };
 
 /// The descriptor of one shape.
