@@ -243,12 +243,13 @@ Shape_descriptor describe_shape(const Triangle_arrays& mesh, const Descriptor_pa
     a.spectrum = check.completed_spectrum();
     anchors_and_samples();
   }
+  const Clock::time_point checked = Clock::now();  // after t4 when the check outlasts the sampling
   assemble_descriptor(mesh, p, a, descriptor);
   const Clock::time_point t5 = Clock::now();
 
   descriptor.timings.critical_points = seconds(t2, t3);
   descriptor.timings.sampling = seconds(t3, t4);
-  descriptor.timings.descriptors = seconds(t4, t5);
+  descriptor.timings.descriptors = seconds(checked, t5);
   descriptor.timings.total = seconds(t0, t5);
   return descriptor;
 }

@@ -33,8 +33,9 @@ constexpr int stored_eigenvalues = 11;
 int eigenvalues_stored(const Descriptor_parameters& parameters);
 
 /// Wall-clock seconds of each extraction stage (not stored in files: they are not reproducible).
-/// With TBB the spectrum and the eSIG are computed at the same time, so `total` can be less
-/// than the sum of the stages.
+/// With TBB the spectrum and the eSIG are computed at the same time, and then the spectrum's
+/// multiplicity check beside the critical points and the sampling, so `total` can be less than
+/// the sum of the stages.
 struct Stage_timings {
   double spectrum = 0;            ///< the Laplace-Beltrami eigenpairs, before their multiplicity check
   double multiplicity_check = 0;  ///< the spectrum's inertia count (beside the critical points and sampling)
