@@ -54,14 +54,15 @@ Fem_pattern fem_pattern(const Triangle_arrays& mesh, bool diagonal_only) {
     for (int c = 0; c < 3; ++c) start[t[c] + 1] += per_corner;
   std::partial_sum(start.begin(), start.end(), start.begin());
   // Column v gathers, for each corner at v, the corner's vertex and (unless diagonal_only) the
-  // triangle's two others; corners[k] is the corner 3f + c of the k-th such group.
+  // triangle's two others; corners[k] is the corner 3f + c of the k-th such group (kept only
+  // for the edge entries, which a diagonal-only pattern has not).
   std::vector<int> rows(static_cast<std::size_t>(start[n]));
-  std::vector<std::uint32_t> corners(3 * m);
+  std::vector<std::uint32_t> corners(diagonal_only ? 0 : 3 * m);
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (std::size_t f = 0; f < m; ++f) {
     const auto& t = mesh.triangles[f];
     for (int c = 0; c < 3; ++c) {
-      corners[static_cast<std::size_t>(fill[t[c]] / per_corner)] = static_cast<std::uint32_t>(3 * f + c);
+      if (!diagonal_only) corners[static_cast<std::size_t>(fill[t[c]] / 3)] = static_cast<std::uint32_t>(3 * f + c);
       int* out = rows.data() + fill[t[c]];
       fill[t[c]] += per_corner;
       out[0] = static_cast<int>(t[c]);
@@ -88,7 +89,7 @@ Fem_pattern fem_pattern(const Triangle_arrays& mesh, bool diagonal_only) {
     if (diagonal_only) continue;
     // Column v = t[c] holds (t[c+1], t[c]), slot 6f + 2c + 1, and (t[c+2], t[c]), which is
     // (t[c'], t[c'+1]) for corner c' = c + 2, slot 6f + 2c'.
-    for (int k = start[v] / per_corner; k < start[v + 1] / per_corner; ++k) {
+    for (int k = start[v] / 3; k < start[v + 1] / 3; ++k) {
       const std::uint32_t f = corners[k] / 3, c = corners[k] % 3;
       const auto& t = mesh.triangles[f];
       pattern.edges[6 * f + 2 * c + 1] = entry_of_row[t[(c + 1) % 3]];

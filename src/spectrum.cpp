@@ -397,7 +397,7 @@ Multiplicity_check::~Multiplicity_check() = default;
 bool Multiplicity_check::confirms() {
   if (!m_state) return true;
   if (!m_state->confirms()) return false;
-  m_state.reset();  // the factor and the matrices are not needed any more
+  m_state.reset();  // its matrices are not needed any more
   return true;
 }
 

@@ -69,7 +69,7 @@ class Multiplicity_check {
   Multiplicity_check& operator=(const Multiplicity_check&) = delete;
 
   /// Whether the spectrum returned with this check missed no eigenvalue: the usual answer, which
-  /// frees the solver's factor and matrices. True at once after a dense solve.
+  /// frees the matrices the check kept. True at once after a dense solve.
   bool confirms();
   /// The spectrum with the copies of repeated eigenvalues the solve missed, for when confirms()
   /// was false: laplace_beltrami_spectrum(mesh, options), solved again (rare: on the 83 TOSCA
@@ -77,7 +77,7 @@ class Multiplicity_check {
   /// as spheres do not).
   Spectrum completed_spectrum();
 
-  struct State;  ///< the solver's factor, matrices and Ritz pairs (spectrum.cpp)
+  struct State;  ///< the solve's matrices and eigenvalues, its mesh and settings (spectrum.cpp)
 
  private:
   friend Spectrum laplace_beltrami_spectrum(const Triangle_arrays&, const Spectrum_options&, Multiplicity_check&);
