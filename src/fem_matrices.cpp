@@ -1,6 +1,6 @@
 #include <isomatch/internal/fem_matrices.h>
 
-#include <Eigen/SparseCholesky>
+#include <isomatch/internal/supernodal_factorization.h>
 
 #include <algorithm>
 #include <cmath>
@@ -192,18 +192,17 @@ Eigen::SparseMatrix<double> permuted_symmetric(const Eigen::SparseMatrix<double>
 }
 
 int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
-                      double tau, bool preordered) {
+                      double tau, bool preordered, const Supernodal_structure* structure) {
   using Sparse = Eigen::SparseMatrix<double>;
-  Eigen::VectorXd pivots;
-  if (preordered) {
-    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(stiffness - tau * mass);
-    if (ldlt.info() != Eigen::Success) return -1;
-    pivots = ldlt.vectorD();
-  } else {
-    const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt(stiffness - tau * mass);
-    if (ldlt.info() != Eigen::Success) return -1;
-    pivots = ldlt.vectorD();
+  Sparse shifted = stiffness - tau * mass;
+  if (!preordered) {
+    Sparse permuted = permuted_symmetric(shifted, fill_reducing_ordering(shifted));
+    shifted.swap(permuted);
   }
+  Eigen::VectorXd pivots;
+  const bool factored = preordered && structure ? supernodal_ldlt_pivots(shifted, *structure, pivots)
+                                                : supernodal_ldlt_pivots(shifted, Supernodal_structure(shifted), pivots);
+  if (!factored) return -1;
   if (!(pivots.cwiseAbs().minCoeff() > 1e-10 * pivots.cwiseAbs().maxCoeff())) return -1;
   return static_cast<int>((pivots.array() < 0).count());
 }

@@ -3,9 +3,9 @@
 #include <isomatch/exceptions.h>
 #include <isomatch/internal/block_lanczos.h>
 #include <isomatch/internal/fem_matrices.h>
+#include <isomatch/internal/supernodal_factorization.h>
 
 #include <Eigen/Dense>
-#include <Eigen/SparseCholesky>
 #include <Spectra/SymEigsSolver.h>
 
 #include <algorithm>
@@ -23,7 +23,14 @@ namespace internal {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
-using Cholesky = Eigen::SimplicialLLT<Sparse, Eigen::Lower, Eigen::AMDOrdering<int>>;
+
+/// P (S - sigma B) P^T = L L^T with P a fill-reducing order.
+struct Shifted_factor {
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p;
+  Sparse lower;  ///< L, each column's diagonal first
+  /// The analysis of P S P^T's pattern, which the inertia count's P (S - tau B) P^T shares.
+  std::unique_ptr<Supernodal_structure> structure;
+};
 
 /// Below this size a dense generalized solver is faster and cannot miss multiplicities.
 constexpr Eigen::Index dense_solver_size = 600;
@@ -41,8 +48,8 @@ class Shift_invert_operator {
  public:
   using Scalar = double;
 
-  Shift_invert_operator(const Cholesky& cholesky, const Sparse& permuted_mass)
-      : m_cholesky(cholesky), m_mass(permuted_mass), m_work(permuted_mass.rows()) {}
+  Shift_invert_operator(const Sparse& lower, const Sparse& permuted_mass)
+      : m_lower(lower), m_mass(permuted_mass), m_work(permuted_mass.rows()) {}
 
   Eigen::Index rows() const { return m_mass.rows(); }
   Eigen::Index cols() const { return m_mass.cols(); }
@@ -51,13 +58,13 @@ class Shift_invert_operator {
     Eigen::Map<const Eigen::VectorXd> x(x_in, rows());
     Eigen::Map<Eigen::VectorXd> y(y_out, rows());
     m_work = x;
-    m_cholesky.matrixU().solveInPlace(m_work);
+    m_lower.transpose().triangularView<Eigen::Upper>().solveInPlace(m_work);
     y.noalias() = m_mass * m_work;
-    m_cholesky.matrixL().solveInPlace(y);
+    m_lower.triangularView<Eigen::Lower>().solveInPlace(y);
   }
 
  private:
-  const Cholesky& m_cholesky;
+  const Sparse& m_lower;
   const Sparse& m_mass;
   mutable Eigen::VectorXd m_work;
 };
@@ -109,13 +116,13 @@ constexpr double missed_eigenvalue_margin = 1e-8;
 /// the margin of the search) is missing from `nu` (nu = 1 / (lambda - sigma), descending, on the
 /// unit-area mesh); false when it shows one is, or cannot tell (the search decides then).
 bool inertia_confirms_found(const Sparse& permuted_stiffness, const Sparse& permuted_mass, const Eigen::VectorXd& nu,
-                            int k) {
+                            int k, const Supernodal_structure* structure) {
   const double tau = unit_area_shift + 1.0 / (nu(k - 1) * (1 + missed_eigenvalue_margin));
   int found_below = 0;
   for (Eigen::Index i = 0; i < nu.size(); ++i)
     if (1.0 / nu(i) + unit_area_shift < tau) ++found_below;
-  // The Cholesky factorization's ordering fits S - tau B as well (same pattern).
-  return eigenvalues_below(permuted_stiffness, permuted_mass, tau, true) == found_below;
+  // The shifted factor's order fits S - tau B as well (same pattern).
+  return eigenvalues_below(permuted_stiffness, permuted_mass, tau, true, structure) == found_below;
 }
 
 void fix_signs(Eigen::MatrixXd& functions) {
@@ -204,9 +211,8 @@ constexpr std::uint64_t block_start_seed = 20091;
 
 /// The k largest nu by block Lanczos on A = L^-1 P B P^T L^-T, applied to four vectors at once,
 /// with the vectors of the first `vectors` of them.
-Ritz_pairs block_ritz_pairs(const Cholesky& cholesky, const Sparse& permuted_mass, int k, int vectors,
+Ritz_pairs block_ritz_pairs(const Sparse& lower, const Sparse& permuted_mass, int k, int vectors,
                             const Spectrum_options& options, Spectrum& spectrum) {
-  const Sparse& lower = cholesky.matrixL().nestedExpression();
   Vector_block massed(permuted_mass.rows(), lanczos_block_size);
   const auto apply = [&](Vector_block& x) {
     solve_lower_transposed_block(lower, x);
@@ -248,8 +254,8 @@ Ritz_pairs spectra_ritz_pairs(Shift_invert_operator& op, int k, const Spectrum_o
 
 /// The first k eigenfunctions f = P^T L^-T g / sqrt(nu) (f^T B f = nu for f = L^-T g, so the
 /// scaling makes them B-orthonormal), four at a time through the block solve.
-Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pairs, int k) {
-  const Sparse& lower = cholesky.matrixL().nestedExpression();
+Eigen::MatrixXd eigenfunctions_of(const Shifted_factor& factor, const Ritz_pairs& pairs, int k) {
+  const Sparse& lower = factor.lower;
   const Eigen::Index n = lower.rows();
   Eigen::MatrixXd permuted(n, k);
   Vector_block block(n, lanczos_block_size);
@@ -260,7 +266,7 @@ Eigen::MatrixXd eigenfunctions_of(const Cholesky& cholesky, const Ritz_pairs& pa
     solve_lower_transposed_block(lower, block);
     for (int c = 0; c < count; ++c) permuted.col(first + c) = block.col(c) / std::sqrt(pairs.nu(first + c));
   }
-  return cholesky.permutationPinv() * permuted;
+  return factor.p.inverse() * permuted;
 }
 
 /// Back to the mesh's own scale (lambda / area, f / sqrt(area)) and the eigenfunctions' signs.
@@ -277,7 +283,7 @@ void to_mesh_scale(Spectrum& spectrum, double area) {
 /// factor, the Ritz pairs; what its multiplicity check needs of it, and its mesh and settings.
 struct Multiplicity_check::State {
   Fem_matrices unit;  ///< P S P^T and P B P^T, B / area
-  std::unique_ptr<Cholesky> cholesky;  ///< of P (S - sigma B) P^T
+  std::unique_ptr<Shifted_factor> factor;
   Ritz_pairs pairs;
   int m = 0, k = 0;   ///< eigenvalues, eigenfunctions
   Spectrum_options options;
@@ -290,17 +296,19 @@ struct Multiplicity_check::State {
     Spectrum spectrum = tally;
     spectrum.eigenvalues.resize(m);
     for (int i = 0; i < m; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
-    spectrum.eigenfunctions = eigenfunctions_of(*cholesky, pairs, k);
+    spectrum.eigenfunctions = eigenfunctions_of(*factor, pairs, k);
     to_mesh_scale(spectrum, area);
     return spectrum;
   }
-  bool confirms() const { return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m); }
+  bool confirms() const {
+    return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m, factor ? factor->structure.get() : nullptr);
+  }
   /// Adds the copies of repeated eigenvalues that the solve missed (the count did not confirm).
   void recover() {
     // The search deflates every eigenvector found: solved again with all of them (rare: the
     // count disagrees only for repeated eigenvalues the first Krylov space missed).
-    if (pairs.g.cols() < m) pairs = block_ritz_pairs(*cholesky, unit.mass, m, m, options, tally);
-    const Shift_invert_operator op(*cholesky, unit.mass);
+    if (pairs.g.cols() < m) pairs = block_ritz_pairs(factor->lower, unit.mass, m, m, options, tally);
+    const Shift_invert_operator op(factor->lower, unit.mass);
     recover_missed_copies(op, m, options, pairs, tally);
   }
 };
@@ -309,32 +317,42 @@ namespace {
 
 /// The m smallest eigenvalues of S f = lambda B f on the unit-area mesh by shift-invert Lanczos,
 /// and the first k <= m eigenfunctions: the Ritz pairs in `state`, before their multiplicity
-/// check. `state.unit` holds S and B and is left permuted by the Cholesky factorization's ordering.
-void sparse_ritz_pairs(Multiplicity_check::State& state) {
+/// check. `state.unit` holds S and B and is left permuted by the factor's fill-reducing order.
+/// `check_follows`: the check runs in this call, with the factor's structure.
+void sparse_ritz_pairs(Multiplicity_check::State& state, bool check_follows) {
   Fem_matrices& unit = state.unit;
   const Eigen::Index n = unit.stiffness.rows();
-  // The shifted matrix is a temporary: the factor is all that is kept of it.
-  state.cholesky->compute(Sparse(unit.stiffness - unit_area_shift * unit.mass));
-  if (state.cholesky->info() != Eigen::Success)
-    throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
-                       "(the mesh may have badly shaped triangles)");
-  // Only P S P^T and P B P^T are used from here on (the operator; the inertia count, which
-  // factors them in that order): they replace S and B rather than living next to them through
-  // the solve (4.4 MB of describe michael0's peak memory).
+  Shifted_factor& factor = *state.factor;
+  // S's pattern is that of S - sigma B (the FEM matrices share theirs; a lumped B is diagonal).
+  factor.p = fill_reducing_ordering(unit.stiffness);
+  // Only P S P^T and P B P^T are used from here on (the shifted matrix; the operator; the
+  // inertia count, which factors them in that order): they replace S and B rather than living
+  // next to them through the solve (4.4 MB of describe michael0's peak memory).
   for (Sparse* matrix : {&unit.stiffness, &unit.mass}) {
-    Sparse permuted = permuted_symmetric(*matrix, state.cholesky->permutationP());
+    Sparse permuted = permuted_symmetric(*matrix, factor.p);
     matrix->swap(permuted);  // Eigen 3.4's SparseMatrix has no move assignment
   }
+  factor.structure = std::make_unique<Supernodal_structure>(unit.stiffness);
+  {
+    // The shifted matrix is a temporary: the factor is all that is kept of it.
+    const Sparse shifted = unit.stiffness - unit_area_shift * unit.mass;
+    if (!supernodal_cholesky(shifted, *factor.structure, factor.lower))
+      throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
+                         "(the mesh may have badly shaped triangles)");
+  }
+  // Kept for the inertia count only if it follows the solve in this call (3.5 MB for michael0;
+  // analysing the pattern again costs 8.5 ms there).
+  if (!check_follows) factor.structure.reset();
   // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
-  require_diagonal_first(state.cholesky->matrixL().nestedExpression());
+  require_diagonal_first(factor.lower);
 
   const int m = state.m;
   const bool block =
       state.options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
   if (block) {
-    state.pairs = block_ritz_pairs(*state.cholesky, unit.mass, m, state.k, state.options, state.tally);
+    state.pairs = block_ritz_pairs(factor.lower, unit.mass, m, state.k, state.options, state.tally);
   } else {
-    Shift_invert_operator op(*state.cholesky, unit.mass);
+    Shift_invert_operator op(factor.lower, unit.mass);
     state.pairs = spectra_ritz_pairs(op, m, state.options, state.tally);
   }
 }
@@ -358,7 +376,7 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
   // The matrices initialize the state's member directly: assigned, Eigen 3.4's SparseMatrix
   // (no move assignment) would be copied.
   std::unique_ptr<Multiplicity_check::State> state(new Multiplicity_check::State{
-      fem_matrices(mesh, options.lumped_mass), std::make_unique<Cholesky>(), Ritz_pairs{}, m, k, options, &mesh, area,
+      fem_matrices(mesh, options.lumped_mass), std::make_unique<Shifted_factor>(), Ritz_pairs{}, m, k, options, &mesh, area,
       Spectrum{}});
   Fem_matrices& unit = state->unit;
   unit.mass /= area;
@@ -373,13 +391,13 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
     to_mesh_scale(spectrum, area);
     return spectrum;
   }
-  sparse_ritz_pairs(*state);
+  sparse_ritz_pairs(*state, !unchecked);
   if (unchecked) {
     // The check needs only the matrices and the eigenvalues: the factor and the Lanczos vectors
     // (16 and 9 MB for describe michael0) are freed before it. In the rare case that it does not
     // confirm, the mesh is solved again, checked at once (completed_spectrum).
     Spectrum spectrum = state->spectrum();
-    state->cholesky.reset();
+    state->factor.reset();
     state->pairs.g.resize(0, 0);
     *unchecked = std::move(state);
     return spectrum;

@@ -2,6 +2,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <isomatch/internal/fem_matrices.h>
+#include <isomatch/internal/supernodal_factorization.h>
 #include <isomatch/shape_generators.h>
 #include <isomatch/spectrum.h>
 #include <isomatch/threads.h>
@@ -13,6 +14,8 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <stdexcept>
+#include <utility>
 #include <vector>
 
 using namespace isomatch;
@@ -260,6 +263,112 @@ BOOST_AUTO_TEST_CASE(inertia_counts_eigenvalues_below_a_shift) {
   BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 4.0) == 4);
   BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 9.0) == 9);
   BOOST_TEST(internal::eigenvalues_below(s_stiffness, s_mass, 15.0) == 16);
+}
+
+namespace {
+
+using Sparse = Eigen::SparseMatrix<double>;
+
+/// Matrices whose factors have narrow fronts and wide ones: S + B (positive definite) and
+/// S - 30 B (indefinite) of a torus, an icosphere (lumped mass) and a monkey saddle (a
+/// boundary), and a dense random SPD matrix (one front of 40 columns).
+std::vector<std::pair<Sparse, Sparse>> factorization_test_matrices() {
+  std::vector<std::pair<Sparse, Sparse>> pairs;
+  const auto add = [&](const Mesh& mesh, bool lumped) {
+    const auto arrays = internal::to_triangle_arrays(mesh, parameters::default_values());
+    const internal::Fem_matrices fem = internal::fem_matrices(arrays, lumped);
+    pairs.emplace_back(fem.stiffness + fem.mass, fem.stiffness - 30 * fem.mass);
+  };
+  add(make_torus(2.0, 0.7, 40, 20), false);
+  add(make_icosphere(3), true);
+  add(make_monkey_saddle(21), false);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd g(40, 40);
+  for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = normal(rng);
+  const Eigen::MatrixXd spd = g * g.transpose() + 40 * Eigen::MatrixXd::Identity(40, 40);
+  const Eigen::MatrixXd indefinite = spd - 60 * Eigen::MatrixXd::Identity(40, 40);
+  pairs.emplace_back(spd.sparseView(), indefinite.sparseView());
+  return pairs;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(supernodal_cholesky_equals_eigen_simplicial_cholesky) {
+  // The hand-written factorization against the library one it replaces: the same fill-reducing
+  // order, the same factor pattern, values to rounding, and L L^T = P A P^T.
+  for (const auto& [matrix, indefinite] : factorization_test_matrices()) {
+    const Eigen::SimplicialLLT<Sparse, Eigen::Lower, Eigen::AMDOrdering<int>> reference(matrix);
+    BOOST_TEST_REQUIRE(reference.info() == Eigen::Success);
+    const auto p = internal::fill_reducing_ordering(matrix);
+    BOOST_TEST((p.indices() == reference.permutationP().indices()));
+    const Sparse permuted = internal::permuted_symmetric(matrix, p);
+    const internal::Supernodal_structure structure(permuted);
+    Sparse lower;
+    BOOST_TEST_REQUIRE(internal::supernodal_cholesky(permuted, structure, lower));
+    const Sparse& expected = reference.matrixL().nestedExpression();
+    BOOST_TEST_REQUIRE(lower.nonZeros() == expected.nonZeros());
+    BOOST_TEST(structure.factor_nonzeros() == expected.nonZeros());
+    BOOST_TEST(std::equal(expected.outerIndexPtr(), expected.outerIndexPtr() + expected.cols() + 1,
+                          lower.outerIndexPtr()));
+    BOOST_TEST(std::equal(expected.innerIndexPtr(), expected.innerIndexPtr() + expected.nonZeros(),
+                          lower.innerIndexPtr()));
+    const double scale = Eigen::Map<const Eigen::VectorXd>(expected.valuePtr(), expected.nonZeros()).cwiseAbs().maxCoeff();
+    double difference = 0;
+    for (Eigen::Index e = 0; e < expected.nonZeros(); ++e)
+      difference = std::max(difference, std::abs(lower.valuePtr()[e] - expected.valuePtr()[e]));
+    BOOST_TEST(difference <= 1e-12 * scale);
+    const Eigen::MatrixXd product = Eigen::MatrixXd(lower) * Eigen::MatrixXd(lower).transpose();
+    BOOST_TEST((product - Eigen::MatrixXd(permuted)).cwiseAbs().maxCoeff() <= 1e-12 * Eigen::MatrixXd(permuted).cwiseAbs().maxCoeff());
+    // An indefinite matrix has no Cholesky factor.
+    const Sparse permuted_indefinite = internal::permuted_symmetric(indefinite, p);
+    BOOST_TEST(!internal::supernodal_cholesky(permuted_indefinite, structure, lower));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(supernodal_ldlt_pivots_equal_eigen_simplicial_ldlt) {
+  for (const auto& [matrix, indefinite] : factorization_test_matrices()) {
+    const auto p = internal::fill_reducing_ordering(matrix);
+    const internal::Supernodal_structure structure(internal::permuted_symmetric(matrix, p));
+    for (const Sparse* source : {&matrix, &indefinite}) {
+      const Sparse permuted = internal::permuted_symmetric(*source, p);
+      const Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> reference(permuted);
+      BOOST_TEST_REQUIRE(reference.info() == Eigen::Success);
+      Eigen::VectorXd pivots;
+      BOOST_TEST_REQUIRE(internal::supernodal_ldlt_pivots(permuted, structure, pivots));
+      const Eigen::VectorXd expected = reference.vectorD();
+      BOOST_TEST(((pivots - expected).cwiseAbs().array() <= 1e-9 * expected.cwiseAbs().array()).all());
+      BOOST_TEST((pivots.array() < 0).count() == (expected.array() < 0).count());
+    }
+    // The indefinite matrices have negative pivots (the count is not trivially zero).
+    Eigen::VectorXd pivots;
+    BOOST_TEST_REQUIRE(internal::supernodal_ldlt_pivots(internal::permuted_symmetric(indefinite, p), structure, pivots));
+    BOOST_TEST((pivots.array() < 0).count() > 0);
+  }
+  // A zero pivot without pivoting: reported, not divided by.
+  Eigen::MatrixXd swap(2, 2);
+  swap << 0, 1, 1, 0;
+  const Sparse sparse_swap = swap.sparseView();
+  Eigen::VectorXd pivots;
+  BOOST_TEST(!internal::supernodal_ldlt_pivots(sparse_swap, internal::Supernodal_structure(sparse_swap), pivots));
+}
+
+BOOST_AUTO_TEST_CASE(supernodal_factorization_refuses_matrices_it_cannot_read) {
+  Sparse rectangular(3, 2);
+  rectangular.insert(0, 0) = 1;
+  rectangular.makeCompressed();
+  BOOST_CHECK_THROW(internal::Supernodal_structure{rectangular}, std::invalid_argument);
+  Sparse identity(3, 3);
+  identity.setIdentity();
+  identity.makeCompressed();
+  const internal::Supernodal_structure structure(identity);
+  Sparse larger(4, 4);
+  larger.setIdentity();
+  larger.makeCompressed();
+  Sparse lower;
+  BOOST_CHECK_THROW(internal::supernodal_cholesky(larger, structure, lower), std::invalid_argument);
+  BOOST_TEST(internal::supernodal_cholesky(identity, structure, lower));
+  BOOST_TEST((Eigen::MatrixXd(lower) == Eigen::MatrixXd::Identity(3, 3)));
 }
 
 BOOST_AUTO_TEST_CASE(scaling_divides_eigenvalues_by_square_and_rigid_motion_changes_nothing) {

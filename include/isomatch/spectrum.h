@@ -94,9 +94,9 @@ Spectrum laplace_beltrami_spectrum(const Triangle_arrays& mesh, const Spectrum_o
 /**
  * \brief Computes the k smallest eigenpairs of the Laplace-Beltrami operator of a triangle mesh.
  *
- * The solver factors S - sigma B once (sparse Cholesky, AMD ordering) with a small negative
- * shift sigma chosen on the mesh scaled to unit area, so that its behaviour does not depend on the
- * mesh's units, and runs block Lanczos (four vectors at a time, which the triangular solves
+ * The solver factors S - sigma B once (supernodal sparse Cholesky, AMD ordering) with a small
+ * negative shift sigma chosen on the mesh scaled to unit area, so that its behaviour does not
+ * depend on the mesh's units, and runs block Lanczos (four vectors at a time, which the triangular solves
  * stream at a quarter of the cost per vector) on the equivalent standard symmetric problem. When
  * Sylvester's law of inertia (an LDL^T factorization of S - tau B) counts more eigenvalues below
  * the k-th than were found, a second, deflated Lanczos search orthogonal to the eigenvectors found

@@ -9,6 +9,8 @@
 namespace isomatch {
 namespace internal {
 
+class Supernodal_structure;
+
 /// The cotangent stiffness matrix S = -L_cot of the paper: S(i,j) = -(cot a_ij + cot b_ij)/2 for
 /// an edge, S(i,i) = -sum_j S(i,j). Symmetric positive semi-definite; S * 1 = 0. A boundary edge
 /// has one opposite angle only, which is the natural (Neumann) condition.
@@ -43,8 +45,9 @@ Eigen::SparseMatrix<double> permuted_symmetric(const Eigen::SparseMatrix<double>
 /// for its sign to be sure, i.e. when tau is (nearly) an eigenvalue. `preordered`: S and B are
 /// already in a fill-reducing order (permuted_symmetric() by a Cholesky factorization's P) and
 /// are factored in that order instead of one computed here; the count does not depend on it.
+/// `structure`: the analysis of that order's pattern (S's), if the caller has it.
 int eigenvalues_below(const Eigen::SparseMatrix<double>& stiffness, const Eigen::SparseMatrix<double>& mass,
-                      double tau, bool preordered = false);
+                      double tau, bool preordered = false, const Supernodal_structure* structure = nullptr);
 
 }  // namespace internal
 }  // namespace isomatch
