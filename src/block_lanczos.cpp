@@ -264,21 +264,26 @@ void solve_lower_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x
 }
 
 void solve_lower_transposed_block(const Eigen::SparseMatrix<double>& lower, Vector_block& x) {
+  // Each column's sum runs in two interleaved halves: one accumulator made the column a chain of
+  // dependent fused multiply-adds (its four lanes are one register), and the solve, latency-bound,
+  // took 1.66 ms on michael0 against the forward solve's 1.09 ms; with two, 1.14 ms.
+  using Block_row = Eigen::Array<double, 1, b>;
   const int* outer = lower.outerIndexPtr();
   const int* inner = lower.innerIndexPtr();
   const double* value = lower.valuePtr();
   double* data = x.data();
+  const auto row = [&](int p) { return Eigen::Map<const Block_row>(data + static_cast<std::size_t>(inner[p]) * b); };
   for (Eigen::Index j = lower.cols() - 1; j >= 0; --j) {
-    double* xj = data + j * b;
-    double sum[b];
-    for (int c = 0; c < b; ++c) sum[c] = xj[c];
-    for (int p = outer[j] + 1; p < outer[j + 1]; ++p) {
-      const double* xi = data + static_cast<std::size_t>(inner[p]) * b;
-      const double l = value[p];
-      for (int c = 0; c < b; ++c) sum[c] -= l * xi[c];
+    Eigen::Map<Block_row> xj(data + j * b);
+    Block_row even = xj, odd = Block_row::Zero();
+    const int end = outer[j + 1];
+    int p = outer[j] + 1;
+    for (; p + 1 < end; p += 2) {
+      even -= value[p] * row(p);
+      odd -= value[p + 1] * row(p + 1);
     }
-    const double inverse_diagonal = 1.0 / value[outer[j]];
-    for (int c = 0; c < b; ++c) xj[c] = sum[c] * inverse_diagonal;
+    if (p < end) even -= value[p] * row(p);
+    xj = (even + odd) * (1.0 / value[outer[j]]);
   }
 }
 
@@ -360,6 +365,7 @@ Block_lanczos_result block_lanczos(Eigen::Index n, const std::function<void(Vect
     if (result.basis_fills > options.max_restarts)
       throw std::runtime_error("block_lanczos: no convergence in " + std::to_string(options.max_restarts) +
                                " restarts");
+    if (result.basis_fills == 1 && options.at_first_restart) options.at_first_restart(theta);
     ++result.basis_fills;
     keep_ritz_vectors(basis, applied, s.leftCols(kept_at_restart));
     basis.middleCols(kept_at_restart, b) = w;

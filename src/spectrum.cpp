@@ -7,10 +7,14 @@
 
 #include <Eigen/Dense>
 #include <Spectra/SymEigsSolver.h>
+#if defined(ISOMATCH_HAS_TBB)
+#include <tbb/task_group.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <memory>
 #include <numeric>
@@ -112,17 +116,35 @@ Spectra::SymEigsSolver<Operator> run_lanczos(Operator& op, Eigen::Index nev, Eig
 /// inertia check counts the eigenvalues below the same bound.
 constexpr double missed_eigenvalue_margin = 1e-8;
 
+/// The bound of the inertia count for a k-th nu of `nu_k`: lambda_k raised by the search's margin.
+double inertia_bound(double nu_k) { return unit_area_shift + 1.0 / (nu_k * (1 + missed_eigenvalue_margin)); }
+
+/// How many of the eigenvalues found (nu descending) lie below tau.
+int found_below(const Eigen::VectorXd& nu, double tau) {
+  int found = 0;
+  for (Eigen::Index i = 0; i < nu.size(); ++i)
+    if (1.0 / nu(i) + unit_area_shift < tau) ++found;
+  return found;
+}
+
+/// An inertia count started during the solve, at a bound tau from the Ritz values of its first
+/// restart (count -1: none, or not conclusive).
+struct Early_count {
+  double tau = 0;
+  int count = -1;
+};
+
 /// True when Sylvester's law of inertia shows that no eigenvalue below the k-th found one (by
 /// the margin of the search) is missing from `nu` (nu = 1 / (lambda - sigma), descending, on the
-/// unit-area mesh); false when it shows one is, or cannot tell (the search decides then).
+/// unit-area mesh); false when it shows one is, or cannot tell (the search decides then). An early
+/// count answers instead of a new one when its bound is at least this one's and it counts exactly
+/// the eigenvalues found below it: then none below it, so none below this bound, is missing.
 bool inertia_confirms_found(const Sparse& permuted_stiffness, const Sparse& permuted_mass, const Eigen::VectorXd& nu,
-                            int k, const Supernodal_structure* structure) {
-  const double tau = unit_area_shift + 1.0 / (nu(k - 1) * (1 + missed_eigenvalue_margin));
-  int found_below = 0;
-  for (Eigen::Index i = 0; i < nu.size(); ++i)
-    if (1.0 / nu(i) + unit_area_shift < tau) ++found_below;
+                            int k, const Supernodal_structure* structure, const Early_count& early) {
+  const double tau = inertia_bound(nu(k - 1));
+  if (early.count >= 0 && early.tau >= tau && early.count == found_below(nu, early.tau)) return true;
   // The shifted factor's order fits S - tau B as well (same pattern).
-  return eigenvalues_below(permuted_stiffness, permuted_mass, tau, true, structure) == found_below;
+  return eigenvalues_below(permuted_stiffness, permuted_mass, tau, true, structure) == found_below(nu, tau);
 }
 
 void fix_signs(Eigen::MatrixXd& functions) {
@@ -212,7 +234,8 @@ constexpr std::uint64_t block_start_seed = 20091;
 /// The k largest nu by block Lanczos on A = L^-1 P B P^T L^-T, applied to four vectors at once,
 /// with the vectors of the first `vectors` of them.
 Ritz_pairs block_ritz_pairs(const Sparse& lower, const Sparse& permuted_mass, int k, int vectors,
-                            const Spectrum_options& options, Spectrum& spectrum) {
+                            const Spectrum_options& options, Spectrum& spectrum,
+                            std::function<void(const Eigen::VectorXd&)> at_first_restart = {}) {
   Vector_block massed(permuted_mass.rows(), lanczos_block_size);
   const auto apply = [&](Vector_block& x) {
     solve_lower_transposed_block(lower, x);
@@ -227,6 +250,7 @@ Ritz_pairs block_ritz_pairs(const Sparse& lower, const Sparse& permuted_mass, in
   block.tolerance = options.tolerance;
   block.max_restarts = options.max_iterations;
   block.seed = block_start_seed;
+  block.at_first_restart = std::move(at_first_restart);
   Block_lanczos_result result;
   try {
     result = block_lanczos(permuted_mass.rows(), apply, block);
@@ -290,6 +314,7 @@ struct Multiplicity_check::State {
   const Triangle_arrays* mesh = nullptr;  ///< solved again if the check does not confirm
   double area = 0;
   Spectrum tally;     ///< the solver's counters (no eigenpairs)
+  Early_count early;
 
   /// The spectrum of `pairs` at the mesh's scale.
   Spectrum spectrum() const {
@@ -301,7 +326,8 @@ struct Multiplicity_check::State {
     return spectrum;
   }
   bool confirms() const {
-    return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m, factor ? factor->structure.get() : nullptr);
+    return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m, factor ? factor->structure.get() : nullptr,
+                                  early);
   }
   /// Adds the copies of repeated eigenvalues that the solve missed (the count did not confirm).
   void recover() {
@@ -350,7 +376,27 @@ void sparse_ritz_pairs(Multiplicity_check::State& state, bool check_follows) {
   const bool block =
       state.options.eigensolver == Eigensolver::block_lanczos && block_basis(m) + lanczos_block_size <= n;
   if (block) {
+    // With the check to follow, its count starts on the other core at the first restart, on
+    // the bound from the m-th Ritz value then (a lower bound of nu_m, so at or above the final
+    // bound): the solve's remaining blocks hide it. It is conclusive unless lambda_(m+1) lies
+    // below that bound too; the count at the final bound then runs after the solve, as before.
+    Early_count early;
+#if defined(ISOMATCH_HAS_TBB)
+    tbb::task_group counting;  // after `early`: waits, also on an exception, before `early` goes
+    std::function<void(const Eigen::VectorXd&)> start_count;
+    if (check_follows)
+      start_count = [&](const Eigen::VectorXd& theta) {
+        if (theta.size() < m || !(theta(m - 1) > 0)) return;
+        early.tau = inertia_bound(theta(m - 1));
+        counting.run([&] { early.count = eigenvalues_below(unit.stiffness, unit.mass, early.tau, true,
+                                                            factor.structure.get()); });
+      };
+    state.pairs = block_ritz_pairs(factor.lower, unit.mass, m, state.k, state.options, state.tally, start_count);
+    counting.wait();
+#else
     state.pairs = block_ritz_pairs(factor.lower, unit.mass, m, state.k, state.options, state.tally);
+#endif
+    state.early = early;
   } else {
     Shift_invert_operator op(factor.lower, unit.mass);
     state.pairs = spectra_ritz_pairs(op, m, state.options, state.tally);
@@ -377,7 +423,7 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
   // (no move assignment) would be copied.
   std::unique_ptr<Multiplicity_check::State> state(new Multiplicity_check::State{
       fem_matrices(mesh, options.lumped_mass), std::make_unique<Shifted_factor>(), Ritz_pairs{}, m, k, options, &mesh, area,
-      Spectrum{}});
+      Spectrum{}, Early_count{}});
   Fem_matrices& unit = state->unit;
   unit.mass /= area;
   for (Eigen::Index i = 0; i < unit.stiffness.outerSize(); ++i)

@@ -106,6 +106,19 @@ BOOST_AUTO_TEST_CASE(block_lanczos_finds_known_eigenpairs_and_their_multipliciti
   const Eigen::MatrixXd gram = result.vectors.transpose() * result.vectors;
   BOOST_TEST((gram - Eigen::MatrixXd::Identity(7, 7)).cwiseAbs().maxCoeff() < 1e-12);
 
+  // The first restart reports its Ritz values once: lower bounds of the largest eigenvalues
+  // (interlacing), which the spectrum's early inertia count relies on.
+  int reports = 0;
+  options.at_first_restart = [&](const Eigen::VectorXd& theta) {
+    ++reports;
+    BOOST_TEST(theta.size() == 16);
+    for (int i = 0; i < 7; ++i) BOOST_TEST(theta(i) <= values(i) * (1 + 1e-14));
+  };
+  const internal::Block_lanczos_result reported = internal::block_lanczos(n, apply, options);
+  BOOST_TEST(reports == 1);
+  BOOST_TEST((reported.vectors - result.vectors).cwiseAbs().maxCoeff() == 0.0);
+  options.at_first_restart = nullptr;
+
   // Deterministic: the same seed gives the same bits; another seed the same eigenvalues.
   const internal::Block_lanczos_result again = internal::block_lanczos(n, apply, options);
   BOOST_TEST((again.vectors - result.vectors).cwiseAbs().maxCoeff() == 0.0);

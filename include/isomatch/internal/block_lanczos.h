@@ -55,6 +55,9 @@ struct Block_lanczos_options {
   double tolerance = 1e-10;    ///< residual |A y - theta y| <= tolerance * |theta| (as Spectra's test)
   int max_restarts = 1000;     ///< std::runtime_error beyond it
   std::uint64_t seed = 0;      ///< of the random start block (and of any breakdown replacement)
+  /// Called once, at the first thick restart, with the Ritz values then (descending): lower
+  /// bounds of the largest eigenvalues, for work that a caller can start on an estimate.
+  std::function<void(const Eigen::VectorXd&)> at_first_restart;
 };
 
 /// The converged eigenpairs, largest first.
