@@ -306,8 +306,9 @@ void to_mesh_scale(Spectrum& spectrum, double area) {
 /// A sparse solve: the unit-area matrices permuted by the Cholesky factorization's ordering, the
 /// factor, the Ritz pairs; what its multiplicity check needs of it, and its mesh and settings.
 struct Multiplicity_check::State {
-  Fem_matrices unit;  ///< P S P^T and P B P^T, B / area
+  Fem_matrices unit;  ///< P S P^T and P B P^T, B / area; no S while a deferred check waits
   std::unique_ptr<Shifted_factor> factor;
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order;  ///< P, for a deferred check
   Ritz_pairs pairs;
   int m = 0, k = 0;   ///< eigenvalues, eigenfunctions
   Spectrum_options options;
@@ -326,6 +327,10 @@ struct Multiplicity_check::State {
     return spectrum;
   }
   bool confirms() const {
+    if (unit.stiffness.rows() == 0) {  // a deferred check: S again, the same bits
+      const Sparse stiffness = permuted_symmetric(cotangent_stiffness(*mesh), order);
+      return inertia_confirms_found(stiffness, unit.mass, pairs.nu, m, nullptr, early);
+    }
     return inertia_confirms_found(unit.stiffness, unit.mass, pairs.nu, m, factor ? factor->structure.get() : nullptr,
                                   early);
   }
@@ -366,9 +371,13 @@ void sparse_ritz_pairs(Multiplicity_check::State& state, bool check_follows) {
       throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
                          "(the mesh may have badly shaped triangles)");
   }
-  // Kept for the inertia count only if it follows the solve in this call (3.5 MB for michael0;
-  // analysing the pattern again costs 8.5 ms there).
-  if (!check_follows) factor.structure.reset();
+  // Kept for the inertia count only if it follows the solve in this call (the analysis 3.5 MB
+  // for michael0, P S P^T 4.4 MB); a deferred check, which runs beside other work, analyses and
+  // assembles again (8.5 and 8 ms there) rather than holding them through the solve's peak.
+  if (!check_follows) {
+    factor.structure.reset();
+    Sparse().swap(unit.stiffness);
+  }
   // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
   require_diagonal_first(factor.lower);
 
@@ -422,8 +431,8 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
   // The matrices initialize the state's member directly: assigned, Eigen 3.4's SparseMatrix
   // (no move assignment) would be copied.
   std::unique_ptr<Multiplicity_check::State> state(new Multiplicity_check::State{
-      fem_matrices(mesh, options.lumped_mass), std::make_unique<Shifted_factor>(), Ritz_pairs{}, m, k, options, &mesh, area,
-      Spectrum{}, Early_count{}});
+      fem_matrices(mesh, options.lumped_mass), std::make_unique<Shifted_factor>(), {}, Ritz_pairs{}, m, k, options,
+      &mesh, area, Spectrum{}, Early_count{}});
   Fem_matrices& unit = state->unit;
   unit.mass /= area;
   for (Eigen::Index i = 0; i < unit.stiffness.outerSize(); ++i)
@@ -443,6 +452,7 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
     // (16 and 9 MB for describe michael0) are freed before it. In the rare case that it does not
     // confirm, the mesh is solved again, checked at once (completed_spectrum).
     Spectrum spectrum = state->spectrum();
+    state->order = state->factor->p;
     state->factor.reset();
     state->pairs.g.resize(0, 0);
     *unchecked = std::move(state);
