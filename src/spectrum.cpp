@@ -356,28 +356,25 @@ void sparse_ritz_pairs(Multiplicity_check::State& state, bool check_follows) {
   Shifted_factor& factor = *state.factor;
   // S's pattern is that of S - sigma B (the FEM matrices share theirs; a lumped B is diagonal).
   factor.p = fill_reducing_ordering(unit.stiffness);
-  // Only P S P^T and P B P^T are used from here on (the shifted matrix; the operator; the
-  // inertia count, which factors them in that order): they replace S and B rather than living
-  // next to them through the solve (4.4 MB of describe michael0's peak memory).
-  for (Sparse* matrix : {&unit.stiffness, &unit.mass}) {
-    Sparse permuted = permuted_symmetric(*matrix, factor.p);
-    matrix->swap(permuted);  // Eigen 3.4's SparseMatrix has no move assignment
-  }
-  factor.structure = std::make_unique<Supernodal_structure>(unit.stiffness);
+  // From here on only P S P^T and P B P^T are used (the operator; the inertia count, which
+  // factors them in that order), so they replace S and B. A deferred check, which runs beside
+  // other work, assembles P S P^T and analyses the pattern again (8 and 8.5 ms on michael0) rather
+  // than holding them (4.4 and 3.5 MB) through the solve's peak.
+  Sparse shifted = permuted_symmetric(Sparse(unit.stiffness - unit_area_shift * unit.mass), factor.p);
   {
-    // The shifted matrix is a temporary: the factor is all that is kept of it.
-    const Sparse shifted = unit.stiffness - unit_area_shift * unit.mass;
-    if (!supernodal_cholesky(shifted, *factor.structure, factor.lower))
-      throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
-                         "(the mesh may have badly shaped triangles)");
+    Sparse mass = permuted_symmetric(unit.mass, factor.p);
+    unit.mass.swap(mass);  // Eigen 3.4's SparseMatrix has no move assignment
+    Sparse stiffness;
+    if (check_follows) stiffness = permuted_symmetric(unit.stiffness, factor.p);
+    unit.stiffness.swap(stiffness);
   }
-  // Kept for the inertia count only if it follows the solve in this call (the analysis 3.5 MB
-  // for michael0, P S P^T 4.4 MB); a deferred check, which runs beside other work, analyses and
-  // assembles again (8.5 and 8 ms there) rather than holding them through the solve's peak.
-  if (!check_follows) {
-    factor.structure.reset();
-    Sparse().swap(unit.stiffness);
-  }
+  factor.structure = std::make_unique<Supernodal_structure>(shifted);
+  const bool factored = supernodal_cholesky(shifted, *factor.structure, factor.lower);
+  Sparse().swap(shifted);  // the factor is all that is kept of it
+  if (!check_follows) factor.structure.reset();
+  if (!factored)
+    throw Solver_error("mesh: the Cholesky factorization of the shifted stiffness matrix failed "
+                       "(the mesh may have badly shaped triangles)");
   // Once for both uses of the block triangular solves (the block solver, the eigenfunctions).
   require_diagonal_first(factor.lower);
 
