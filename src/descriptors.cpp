@@ -759,6 +759,13 @@ Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* file_ve
   Shape_descriptor d;
   d.name = r.text();
   read_parameters(r, version, d.parameters);
+  // The layouts' sizes follow from the parameters (a PSSD row has histogram_bins + 4 columns):
+  // a parameter out of its range is a corrupted file, refused before any size is derived from it.
+  try {
+    validate_descriptor_parameters(d.parameters);
+  } catch (const Parameter_error& e) {
+    r.fail(std::string("a parameter out of its range: ") + e.what());
+  }
   if (version == static_cast<std::uint32_t>(Isod_version::compact)) read_compact_layout(r, d);
   else read_full_layout(r, d);
   d.sorted_feature = sorted_pssd_feature(d.pssd);

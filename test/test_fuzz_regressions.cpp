@@ -243,6 +243,22 @@ BOOST_AUTO_TEST_CASE(isod_values_outside_the_unit_interval) {
                             "a normalized reference geodesic distance outside [0, 1]");
 }
 
+// fuzz_isod (UBSan, a compact file): the parameters were read and not checked, and a
+// histogram_bins of -4 gave PSSD rows of bins + 4 = 0 columns, whose first entry the compact
+// reader took the address of (a reference through a null pointer). A parameter out of its range
+// is now refused as a corrupted file, for both layouts.
+BOOST_AUTO_TEST_CASE(isod_parameters_out_of_their_range) {
+  Temporary_folder folder("fuzz_regressions");
+  for (const Isod_version version : {Isod_version::full, Isod_version::compact}) {
+    const std::string path = folder.file(std::string(isod_version_name(version)) + ".isod");
+    Shape_descriptor bad = two_point_descriptor();
+    bad.parameters.diffusion_time = -1;  // not used in writing: the file is well formed otherwise
+    write_descriptor(path, bad, version);
+    expect_error<Input_error>([&] { read_descriptor(path); }, path,
+                              "a parameter out of its range: diffusion_time must be at least 0, got -1");
+  }
+}
+
 // Found reading CGAL's STL reader after the PLY findings (the fuzz oracle cannot see it: the NaN
 // disappears): binary STL corners are merged through an ordered map, where a NaN coordinate
 // compares equal to other points, so a facet with a NaN corner silently took another vertex

@@ -206,8 +206,8 @@ void write_descriptor(const std::string& path, const Shape_descriptor& descripto
 
 /// Reads a `.isod` file of any version up to isod_format_version. Throws Input_error naming
 /// the file if it is missing, truncated, corrupted (checksum), of another format version, or
-/// holds inconsistent sizes, non-finite values, or PSSD values or normalized reference geodesic
-/// distances outside [0, 1].
+/// holds a parameter out of its range, inconsistent sizes, non-finite values, or PSSD values or
+/// normalized reference geodesic distances outside [0, 1].
 /// @param path the file
 /// @param version if not null, receives the file's `.isod` format version
 Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* version = nullptr);
