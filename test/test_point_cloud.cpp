@@ -8,6 +8,7 @@
 #include <isomatch/mesh_io.h>
 #include <isomatch/spectrum.h>
 
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
 
@@ -154,3 +155,37 @@ BOOST_AUTO_TEST_CASE(reconstruction_is_the_same_in_every_run) {
     BOOST_TEST((faces_of() == first), "run " << run << " built another surface");
   }
 }
+
+BOOST_AUTO_TEST_CASE(copies_of_points_are_reconstructed_once) {
+  // fuzz_xyz: each copy of a point moved by its own tie-breaking offset made clusters of
+  // near-coincident points, whose ties CGAL broke in heap-address order (one cloud read as 1 or 4
+  // components in consecutive reads). Copies are now one point: the same surface, in every read,
+  // as the cloud without them.
+  const std::vector<std::array<double, 3>> distinct = sphere_points(40);
+  std::vector<std::array<double, 3>> copied;
+  for (std::size_t i = 0; i < distinct.size(); ++i) {
+    copied.push_back(distinct[i]);
+    if (i % 2 == 0) copied.push_back(distinct[i]);
+    if (i % 5 == 0) copied.push_back(distinct[(i * 7) % distinct.size()]);
+  }
+  Temporary_folder folder("point_cloud");
+  write_bytes(folder.file("distinct.xyz"), xyz_text(distinct, false));
+  write_bytes(folder.file("copied.xyz"), xyz_text(copied, false));
+  const auto summary = [&](const std::string& name) {
+    Mesh_report report;
+    const Mesh mesh = read_mesh(folder.file(name), &report);
+    return std::array<double, 3>{double(mesh.number_of_faces()), double(report.components),
+                                 CGAL::Polygon_mesh_processing::area(mesh)};
+  };
+  const auto expected = summary("distinct.xyz");
+  BOOST_TEST(expected[0] > 0);
+  std::vector<std::vector<char>> held;
+  for (int run = 0; run < 6; ++run) {
+    for (int b = 0; b < 40 * (run + 1); ++b) held.emplace_back(std::size_t(24 + 40 * ((b * 7919 + run) % 97)));
+    const auto got = summary("copied.xyz");
+    BOOST_TEST(got[0] == expected[0]);
+    BOOST_TEST(got[1] == expected[1]);
+    BOOST_TEST(std::abs(got[2] - expected[2]) <= 1e-12 * expected[2]);
+  }
+}
+

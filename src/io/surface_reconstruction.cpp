@@ -97,7 +97,49 @@ struct less<isomatch::internal::reconstruction::Front_key> {
 namespace isomatch {
 namespace internal {
 
+namespace {
+
+/// The surface of distinct points (each given once).
+std::vector<std::array<std::size_t, 3>> reconstruct_distinct(const std::vector<std::array<double, 3>>& points);
+
+}  // namespace
+
 std::vector<std::vector<std::size_t>> reconstruct_surface(const std::vector<std::array<double, 3>>& points) {
+  // Copies of a point are reconstructed as one (its first index; the others stay unreferenced
+  // and the validation removes them): each copy moved by its own offset made clusters of
+  // near-coincident points whose ranking in the advancing front tied, and CGAL broke the ties in
+  // heap-address order (fuzz_xyz: a cloud with 28 copies among 66 points read as 107 or 97
+  // triangles, 1 or 4 components, in consecutive reads).
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return points[a] < points[b]; });
+  std::vector<std::array<double, 3>> distinct;
+  std::vector<std::size_t> first_index;  // of each distinct point
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (k > 0 && points[order[k]] == points[order[k - 1]]) continue;
+    first_index.push_back(order[k]);
+  }
+  std::sort(first_index.begin(), first_index.end());  // the input order, whatever the coordinates
+  distinct.reserve(first_index.size());
+  for (const std::size_t i : first_index) distinct.push_back(points[i]);
+  std::vector<std::array<std::size_t, 3>> facets;
+  if (distinct.size() >= 4) facets = reconstruct_distinct(distinct);
+  for (auto& f : facets)
+    for (std::size_t& v : f) v = first_index[v];
+  // The set of facets is the same in every run, their orientation is not (CGAL orients them as it
+  // meets them): each is written with its indices in increasing order, and the validation that
+  // follows orients the surface consistently, the same way in every run.
+  for (auto& f : facets) std::sort(f.begin(), f.end());
+  std::sort(facets.begin(), facets.end());
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(facets.size());
+  for (const auto& f : facets) polygons.push_back({f[0], f[1], f[2]});
+  return polygons;
+}
+
+namespace {
+
+std::vector<std::array<std::size_t, 3>> reconstruct_distinct(const std::vector<std::array<double, 3>>& points) {
   using reconstruction::Delaunay;
   using reconstruction::mix;
   std::array<double, 3> low = points.front(), high = points.front();
@@ -124,16 +166,10 @@ std::vector<std::vector<std::size_t>> reconstruct_surface(const std::vector<std:
   front.run();  // CGAL's defaults: radius ratio bound 5, beta 0.52
   std::vector<std::array<std::size_t, 3>> facets;
   CGAL::write_triple_indices(std::back_inserter(facets), front);
-  // The set of facets is the same in every run, their orientation is not (CGAL orients them as it
-  // meets them): each is written with its indices in increasing order, and the validation that
-  // follows orients the surface consistently, the same way in every run.
-  for (auto& f : facets) std::sort(f.begin(), f.end());
-  std::sort(facets.begin(), facets.end());
-  std::vector<std::vector<std::size_t>> polygons;
-  polygons.reserve(facets.size());
-  for (const auto& f : facets) polygons.push_back({f[0], f[1], f[2]});
-  return polygons;
+  return facets;
 }
+
+}  // namespace
 
 }  // namespace internal
 }  // namespace isomatch
