@@ -212,25 +212,22 @@ bool Supernodal_structure::factor(const Sparse& symmetric, Sparse* lower, Eigen:
       for (int j = 0; j < width; ++j) {
         double* column = &front(0, j);
         double pivot = column[j];
+        // LL^T scales the column before the update (l l^T), LDL^T after it (w w^T / d).
         if (cholesky) {
           if (!(pivot > 0)) return false;
           pivot = std::sqrt(pivot);
           for (int i = j; i < m; ++i) column[i] /= pivot;
-          for (int c = j + 1; c < m; ++c) {
-            const double x = column[c];
-            double* target = &front(0, c);
-            for (int i = c; i < m; ++i) target[i] -= x * column[i];
-          }
         } else {
           (*pivots)(first + j) = pivot;
           if (pivot == 0) return false;
-          for (int c = j + 1; c < m; ++c) {
-            const double x = column[c] / pivot;
-            double* target = &front(0, c);
-            for (int i = c; i < m; ++i) target[i] -= x * column[i];
-          }
-          for (int i = j + 1; i < m; ++i) column[i] /= pivot;
         }
+        for (int c = j + 1; c < m; ++c) {
+          const double x = cholesky ? column[c] : column[c] / pivot;
+          double* target = &front(0, c);
+          for (int i = c; i < m; ++i) target[i] -= x * column[i];
+        }
+        if (!cholesky)
+          for (int i = j + 1; i < m; ++i) column[i] /= pivot;
       }
     } else {
       auto diagonal = front.topLeftCorner(width, width);  // a Map's blocks bind to Ref
