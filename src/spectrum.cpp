@@ -219,13 +219,19 @@ void recover_missed_copies(const Shift_invert_operator& op, int k, const Spectru
   }
 }
 
-/// Basis columns of the block solver for k wanted eigenpairs: Spectra's rule below (3 (k + 2),
-/// at least k + 18) rounded up to whole blocks. Measured on michael0 (k = 11 and 21): a basis
-/// of 2 (k + 2) needs 6-24% more operator applications, and keeping half the basis at a restart
-/// (block_lanczos) up to 8% fewer than keeping only k + 2 + one block.
+/// Basis columns of the block solver for k wanted eigenpairs: Spectra's rule (3 (k + 2), at
+/// least k + 18) with the room beyond the k + 2 held to 24 columns, rounded up to whole blocks.
+/// Measured on michael0 (k = 11 and 21): a basis of 2 (k + 2) needs 6-24% more operator
+/// applications, and keeping half the basis at a restart (block_lanczos) up to 8% fewer than
+/// keeping only k + 2 + one block. The cap binds from k = 12 on: for describe's 21 eigenpairs it
+/// gives 48 columns instead of 72, 10 MB less at the solve's memory peak on michael0 (the
+/// basis is the largest block there), for 112-148 vector applications instead of 96-108 on seven
+/// TOSCA meshes and cheaper Gram-Schmidt passes over the smaller basis (doc/results.md).
 Eigen::Index block_basis(int k) {
-  const Eigen::Index spectra_rule = std::max<Eigen::Index>(3 * (k + 2), k + 2 + 16);
-  return (spectra_rule + lanczos_block_size - 1) / lanczos_block_size * lanczos_block_size;
+  const Eigen::Index wanted = k + 2;
+  const Eigen::Index spectra_rule = std::max<Eigen::Index>(3 * wanted, wanted + 16);
+  const Eigen::Index columns = std::min<Eigen::Index>(spectra_rule, wanted + 24);
+  return (columns + lanczos_block_size - 1) / lanczos_block_size * lanczos_block_size;
 }
 
 /// Seed of the block solver's random start: fixed, so that a spectrum is the same bits every run.
@@ -277,20 +283,29 @@ Ritz_pairs spectra_ritz_pairs(Shift_invert_operator& op, int k, const Spectrum_o
 }
 
 /// The first k eigenfunctions f = P^T L^-T g / sqrt(nu) (f^T B f = nu for f = L^-T g, so the
-/// scaling makes them B-orthonormal), four at a time through the block solve.
-Eigen::MatrixXd eigenfunctions_of(const Shifted_factor& factor, const Ritz_pairs& pairs, int k) {
+/// scaling makes them B-orthonormal), four at a time through the block solve, formed in the
+/// storage of g (which they use up): each block of g is copied out before its columns are
+/// overwritten, and each row is written straight to its vertex (f_i = (L^-T g)_p(i)), so no other
+/// n x k matrix is alive. A permuted copy and its reordering had been two more, 17 MB of describe
+/// michael0's peak memory; the same bits.
+Eigen::MatrixXd eigenfunctions_of(const Shifted_factor& factor, Ritz_pairs&& pairs, int k) {
   const Sparse& lower = factor.lower;
-  const Eigen::Index n = lower.rows();
-  Eigen::MatrixXd permuted(n, k);
+  const auto& order = factor.p.indices();
+  Eigen::MatrixXd f = std::move(pairs.g);
+  const Eigen::Index n = f.rows();
   Vector_block block(n, lanczos_block_size);
   for (int first = 0; first < k; first += lanczos_block_size) {
     const int count = std::min(lanczos_block_size, k - first);
     block.setZero();
-    block.leftCols(count) = pairs.g.middleCols(first, count);
+    block.leftCols(count) = f.middleCols(first, count);
     solve_lower_transposed_block(lower, block);
-    for (int c = 0; c < count; ++c) permuted.col(first + c) = block.col(c) / std::sqrt(pairs.nu(first + c));
+    for (int c = 0; c < count; ++c) {
+      const double norm = std::sqrt(pairs.nu(first + c));
+      for (Eigen::Index i = 0; i < n; ++i) f(i, first + c) = block(order(i), c) / norm;
+    }
   }
-  return factor.p.inverse() * permuted;
+  f.conservativeResize(n, k);  // the pairs' vectors beyond k: columns at the end, freed in place
+  return f;
 }
 
 /// Back to the mesh's own scale (lambda / area, f / sqrt(area)) and the eigenfunctions' signs.
@@ -317,12 +332,12 @@ struct Multiplicity_check::State {
   Spectrum tally;     ///< the solver's counters (no eigenpairs)
   Early_count early;
 
-  /// The spectrum of `pairs` at the mesh's scale.
-  Spectrum spectrum() const {
+  /// The spectrum of `pairs` at the mesh's scale; uses up the pairs' vectors.
+  Spectrum take_spectrum() {
     Spectrum spectrum = tally;
     spectrum.eigenvalues.resize(m);
     for (int i = 0; i < m; ++i) spectrum.eigenvalues[i] = 1.0 / pairs.nu(i) + unit_area_shift;
-    spectrum.eigenfunctions = eigenfunctions_of(*factor, pairs, k);
+    spectrum.eigenfunctions = eigenfunctions_of(*factor, std::move(pairs), k);
     to_mesh_scale(spectrum, area);
     return spectrum;
   }
@@ -448,16 +463,15 @@ Spectrum solve_spectrum(const Triangle_arrays& mesh, const Spectrum_options& opt
     // The check needs only the matrices and the eigenvalues: the factor and the Lanczos vectors
     // (16 and 9 MB for describe michael0) are freed before it. In the rare case that it does not
     // confirm, the mesh is solved again, checked at once (completed_spectrum).
-    Spectrum spectrum = state->spectrum();
+    Spectrum spectrum = state->take_spectrum();
     state->order = state->factor->p;
     state->factor.reset();
-    state->pairs.g.resize(0, 0);
     *unchecked = std::move(state);
     return spectrum;
   }
   // Checked before the eigenfunctions are formed: the inertia count's factor is not alive next to them.
   if (!state->confirms()) state->recover();
-  return state->spectrum();
+  return state->take_spectrum();
 }
 
 }  // namespace
