@@ -168,19 +168,34 @@ Weighted_graph owner_graph(const Weighted_graph& mesh, const Owner_cells& cells)
     std::uint32_t from, to;
     double length;
   };
+  // Counted before they are stored: grown one at a time, the arcs (16 bytes each) and the
+  // graph's arrays doubled up to 4 MB on michael0, each doubling holding old and new at once,
+  // and describe runs this beside the spectrum's solve, at its memory peak.
+  const auto crosses = [&](std::uint32_t u, std::uint32_t a) {
+    const std::uint32_t p = cells.owner[u], q = cells.owner[mesh.targets[a]];
+    return p != q && p != Esig_graph::invalid && q != Esig_graph::invalid;
+  };
+  std::size_t count = 0;
+  for (std::uint32_t u = 0; u < mesh.size(); ++u)
+    for (std::uint32_t a = mesh.offsets[u]; a < mesh.offsets[u + 1]; ++a) count += crosses(u, a);
   std::vector<Arc> arcs;
+  arcs.reserve(count);
   for (std::uint32_t u = 0; u < mesh.size(); ++u)
     for (std::uint32_t a = mesh.offsets[u]; a < mesh.offsets[u + 1]; ++a) {
       const std::uint32_t v = mesh.targets[a];
-      const std::uint32_t p = cells.owner[u], q = cells.owner[v];
-      if (p != q && p != Esig_graph::invalid && q != Esig_graph::invalid)
-        arcs.push_back({p, q, cells.distance[u] + mesh.lengths[a] + cells.distance[v]});
+      if (crosses(u, a))
+        arcs.push_back({cells.owner[u], cells.owner[v], cells.distance[u] + mesh.lengths[a] + cells.distance[v]});
     }
   std::sort(arcs.begin(), arcs.end(), [](const Arc& x, const Arc& y) {
     return std::tie(x.from, x.to, x.length) < std::tie(y.from, y.to, y.length);
   });
+  std::size_t distinct = 0;
+  for (std::size_t a = 0; a < arcs.size(); ++a)
+    distinct += a == 0 || arcs[a].from != arcs[a - 1].from || arcs[a].to != arcs[a - 1].to;
   Weighted_graph graph;
   graph.offsets.assign(mesh.size() + 1, 0);
+  graph.targets.reserve(distinct);
+  graph.lengths.reserve(distinct);
   for (std::size_t a = 0; a < arcs.size(); ++a) {
     if (a > 0 && arcs[a].from == arcs[a - 1].from && arcs[a].to == arcs[a - 1].to) continue;
     graph.targets.push_back(arcs[a].to);
@@ -768,7 +783,10 @@ void connect_nodes(const std::vector<std::vector<Candidate_edge>>& candidates,
     }
     std::vector<std::pair<node_index, double>>().swap(rows[a]);
   }
-  graph.graph = Esig_graph::Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), weights.begin(), n);
+  // The edge count given: without it Boost 1.74 grows the graph's target and property arrays one
+  // edge at a time (it computes the count of a random-access range but reserves the argument),
+  // 19 reallocations of each on michael0, old and new array alive at each.
+  graph.graph = Esig_graph::Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), weights.begin(), n, total);
 }
 
 /// Links from mesh vertices to nodes, by the rule of the edges: a node is a candidate for vertex
