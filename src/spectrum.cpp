@@ -220,17 +220,19 @@ void recover_missed_copies(const Shift_invert_operator& op, int k, const Spectru
 }
 
 /// Basis columns of the block solver for k wanted eigenpairs: Spectra's rule (3 (k + 2), at
-/// least k + 18) with the room beyond the k + 2 held to 24 columns, rounded up to whole blocks.
-/// Measured on michael0 (k = 11 and 21): a basis of 2 (k + 2) needs 6-24% more operator
-/// applications, and keeping half the basis at a restart (block_lanczos) up to 8% fewer than
-/// keeping only k + 2 + one block. The cap binds from k = 12 on: for describe's 21 eigenpairs it
-/// gives 48 columns instead of 72, 10 MB less at the solve's memory peak on michael0 (the
-/// basis is the largest block there), for 112-148 vector applications instead of 96-108 on seven
-/// TOSCA meshes and cheaper Gram-Schmidt passes over the smaller basis (doc/results.md).
+/// least k + 18) with the room beyond the k + 2 held to max(24, k + 2) columns, rounded up to
+/// whole blocks. Measured on michael0 (k = 11 and 21): a basis of 2 (k + 2) needs 6-24% more
+/// operator applications, and keeping half the basis at a restart (block_lanczos) up to 8% fewer
+/// than keeping only k + 2 + one block. The cap binds from k = 12 on; for describe's 21
+/// eigenpairs it gives 48 columns instead of 72, 10 MB less at the solve's memory peak on michael0
+/// (the basis is the largest block there), for 16-37% more vector applications on TOSCA meshes
+/// in 1-3% more time (the Gram-Schmidt passes are cheaper over a smaller basis). A room of 24
+/// alone was too little for many eigenpairs (k = 60 took 2.4 times as long), hence at least k + 2
+/// (k = 30..100: within 7% of 3 (k + 2); doc/results.md).
 Eigen::Index block_basis(int k) {
   const Eigen::Index wanted = k + 2;
   const Eigen::Index spectra_rule = std::max<Eigen::Index>(3 * wanted, wanted + 16);
-  const Eigen::Index columns = std::min<Eigen::Index>(spectra_rule, wanted + 24);
+  const Eigen::Index columns = std::min<Eigen::Index>(spectra_rule, wanted + std::max<Eigen::Index>(24, wanted));
   return (columns + lanczos_block_size - 1) / lanczos_block_size * lanczos_block_size;
 }
 

@@ -50,7 +50,8 @@ struct Spectrum_options {
   bool lumped_mass = descriptor_defaults::lumped_mass;  ///< diagonal (lumped) mass matrix instead of the consistent one
   double tolerance = 1e-10;          ///< relative residual tolerance of the Lanczos iteration
   int max_iterations = 1000;         ///< restart cap; Solver_error beyond it
-  /// Block Lanczos where its basis fits (n at least min(3 (k + 2), k + 26) + 4 or so); Spectra's otherwise.
+  /// Block Lanczos where its basis fits (n at least min(3 (k + 2), max(2 (k + 2), k + 26)) + 4 or so); Spectra's
+  /// otherwise.
   Eigensolver eigensolver = Eigensolver::block_lanczos;
 };
 
