@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -153,6 +154,48 @@ BOOST_AUTO_TEST_CASE(reconstruction_is_the_same_in_every_run) {
   for (int run = 1; run <= 4; ++run) {
     for (int b = 0; b < 50 * run; ++b) held.emplace_back(std::size_t(24 + 40 * ((b * 7919 + run) % 97)));
     BOOST_TEST((faces_of() == first), "run " << run << " built another surface");
+  }
+}
+
+BOOST_AUTO_TEST_CASE(near_copies_reconstruct_the_same_in_every_read) {
+  // Points within 1e-9 of others make the advancing front's facet priorities ill-conditioned, and
+  // their value depended on the side of the facet CGAL met first, which it chose by comparing
+  // cell addresses: such clouds read as 157 or 159 triangles in successive reads in one process.
+  // With the triangulation's handles ordered by creation, every read gives the same surface.
+  std::uint64_t state = 7;
+  const auto uniform = [&] {  // SplitMix64, in [-0.5, 0.5)
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1p-53 - 0.5;
+  };
+  Temporary_folder folder("point_cloud");
+  std::vector<std::vector<std::array<double, 3>>> held;  // other blocks between the reads
+  for (int cloud_number = 0; cloud_number < 6; ++cloud_number) {
+    std::vector<std::array<double, 3>> cloud;
+    while (cloud.size() < 60) {
+      const std::array<double, 3> p{uniform(), uniform(), uniform()};
+      const double norm = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      if (norm > 0.1 && norm <= 0.5) cloud.push_back({p[0] / norm, p[1] / norm, p[2] / norm});
+    }
+    for (int k = 0; k < 25; ++k) {
+      const std::array<double, 3> p = cloud[static_cast<std::size_t>((uniform() + 0.5) * 60)];
+      cloud.push_back({p[0] + 1e-9 * uniform(), p[1] + 1e-9 * uniform(), p[2] + 1e-9 * uniform()});
+    }
+    const std::string name = "near_copies_" + std::to_string(cloud_number) + ".xyz";
+    write_bytes(folder.file(name), xyz_text(cloud, false));
+    const auto summary = [&] {
+      Mesh_report report;
+      const Mesh mesh = read_mesh(folder.file(name), &report);
+      return std::array<double, 4>{double(mesh.number_of_faces()), double(report.components),
+                                   double(report.collapsed_edges), CGAL::Polygon_mesh_processing::area(mesh)};
+    };
+    const auto first = summary();
+    BOOST_TEST(first[0] > 0);
+    for (int run = 0; run < 12; ++run) {
+      held.push_back(cloud);
+      BOOST_TEST((summary() == first), name << " read " << run + 2 << " differs from the first read");
+    }
   }
 }
 

@@ -6,13 +6,17 @@
 // The same cloud gives the same surface in every run, which CGAL alone does not: on clouds with
 // exact ties (points on a grid, symmetric shapes: several Delaunay facets of equal radius) it
 // takes the tied candidates of its front in heap-address order, which differs between runs and
-// even between two calls in one process. Three measures, each for one source of ties:
+// even between two calls in one process. Four measures, each for one source of ties:
 // - the triangulation is built from the points moved by at most 2^-30 of the bounding-box
 //   diagonal, in a direction fixed by the point's index (the output refers to the input points by
 //   index, so the mesh keeps the exact coordinates): no two radii stay equal by symmetry;
 // - CGAL's front, a std::set ordered by (priority, address of the edge record), is ordered by
 //   (priority, the edge's point indices) through a std::less specialization for its key (it names
 //   a vertex type of this file): two edges proposing the same facet have the same priority;
+// - the triangulation's vertices and cells carry time stamps (CGAL's `Has_timestamp`), so that
+//   their handles compare by creation, not by address: the triangulation's facet iterator reports
+//   a facet from the cell of the smaller handle, and near-coincident points make the priority the
+//   front computes from the two sides differ;
 // - the facets are put in a canonical order and orientation (CGAL lists them through a map of
 //   vertex addresses, and orients them as it meets them).
 #include <isomatch/internal/mesh_readers.h>
@@ -46,11 +50,27 @@ inline std::uint64_t mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+/// A time stamp for CGAL's containers (`Has_timestamp`): the triangulation's handles then compare
+/// in the order of their creation instead of by heap address. The triangulation reports each facet
+/// from the cell of the smaller handle (its facet iterator), and the advancing front computes a
+/// facet's priority from the side it meets first: on a cloud whose near-coincident points make the
+/// circumcentres ill-conditioned, the two sides' values differed in the eighth digit, and one cloud
+/// (85 points, 25 of them within 1e-9 of the diagonal of another) reconstructed as 157 or 159
+/// triangles in successive reads in one process.
+struct Creation_order {
+  using Has_timestamp = CGAL::Tag_true;
+  std::size_t time_stamp() const { return m_time_stamp; }
+  void set_time_stamp(const std::size_t& stamp) { m_time_stamp = stamp; }
+
+ private:
+  std::size_t m_time_stamp = std::size_t(-1);
+};
+
 /// CGAL's vertex of the reconstruction, whose point index (`id()`) is set from its creation:
 /// CGAL leaves it uninitialized on the vertex it adds for a planar cloud, and the front's order
 /// below reads it.
 template <typename Base = CGAL::Advancing_front_surface_reconstruction_vertex_base_3<Kernel>>
-struct Indexed_vertex : Base {
+struct Indexed_vertex : Base, Creation_order {
   template <typename Tds> struct Rebind_TDS {
     using Other = Indexed_vertex<typename Base::template Rebind_TDS<Tds>::Other>;
   };
@@ -60,11 +80,21 @@ struct Indexed_vertex : Base {
   explicit Indexed_vertex(First&& first, Rest&&... rest) : Base(std::forward<First>(first), std::forward<Rest>(rest)...) {
     this->id() = SIZE_MAX;
   }
-  Indexed_vertex(const Indexed_vertex& other) : Base(other) { this->id() = other.id(); }
+  Indexed_vertex(const Indexed_vertex& other) : Base(other), Creation_order(other) { this->id() = other.id(); }
 };
 
-using Tds = CGAL::Triangulation_data_structure_3<Indexed_vertex<>,
-                                                 CGAL::Advancing_front_surface_reconstruction_cell_base_3<Kernel>>;
+/// CGAL's cell of the reconstruction, with a time stamp.
+template <typename Base = CGAL::Advancing_front_surface_reconstruction_cell_base_3<Kernel>>
+struct Stamped_cell : Base, Creation_order {
+  template <typename Tds> struct Rebind_TDS {
+    using Other = Stamped_cell<typename Base::template Rebind_TDS<Tds>::Other>;
+  };
+  using Base::Base;
+};
+
+using Tds = CGAL::Triangulation_data_structure_3<Indexed_vertex<>, Stamped_cell<>>;
+static_assert(CGAL::internal::Has_timestamp<Tds::Cell>::value && CGAL::internal::Has_timestamp<Tds::Vertex>::value,
+              "the triangulation's handles must compare by creation");
 using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
 using Front_key = Delaunay::Vertex::Radius_ptr_type;  // (priority, the border edge's record)
 
