@@ -189,18 +189,18 @@ Weighted_graph owner_graph(const Weighted_graph& mesh, const Owner_cells& cells)
   std::sort(arcs.begin(), arcs.end(), [](const Arc& x, const Arc& y) {
     return std::tie(x.from, x.to, x.length) < std::tie(y.from, y.to, y.length);
   });
-  std::size_t distinct = 0;
-  for (std::size_t a = 0; a < arcs.size(); ++a)
-    distinct += a == 0 || arcs[a].from != arcs[a - 1].from || arcs[a].to != arcs[a - 1].to;
+  // Of the arcs between two owners, the shortest (the first in this order).
+  arcs.erase(std::unique(arcs.begin(), arcs.end(),
+                         [](const Arc& x, const Arc& y) { return x.from == y.from && x.to == y.to; }),
+             arcs.end());
   Weighted_graph graph;
   graph.offsets.assign(mesh.size() + 1, 0);
-  graph.targets.reserve(distinct);
-  graph.lengths.reserve(distinct);
-  for (std::size_t a = 0; a < arcs.size(); ++a) {
-    if (a > 0 && arcs[a].from == arcs[a - 1].from && arcs[a].to == arcs[a - 1].to) continue;
-    graph.targets.push_back(arcs[a].to);
-    graph.lengths.push_back(arcs[a].length);
-    ++graph.offsets[arcs[a].from + 1];
+  graph.targets.reserve(arcs.size());
+  graph.lengths.reserve(arcs.size());
+  for (const Arc& arc : arcs) {
+    graph.targets.push_back(arc.to);
+    graph.lengths.push_back(arc.length);
+    ++graph.offsets[arc.from + 1];
   }
   std::partial_sum(graph.offsets.begin(), graph.offsets.end(), graph.offsets.begin());
   return graph;

@@ -14,7 +14,7 @@
 
 #include <array>
 #include <cmath>
-#include <cstdint>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -162,13 +162,9 @@ BOOST_AUTO_TEST_CASE(near_copies_reconstruct_the_same_in_every_read) {
   // their value depended on the side of the facet CGAL met first, which it chose by comparing
   // cell addresses: such clouds read as 157 or 159 triangles in successive reads in one process.
   // With the triangulation's handles ordered by creation, every read gives the same surface.
-  std::uint64_t state = 7;
-  const auto uniform = [&] {  // SplitMix64, in [-0.5, 0.5)
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1p-53 - 0.5;
-  };
+  std::mt19937_64 rng(7);
+  // In [-0.5, 0.5) from the top 53 bits: the same clouds on every standard library.
+  const auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1p-53 - 0.5; };
   Temporary_folder folder("point_cloud");
   std::vector<std::vector<std::array<double, 3>>> held;  // other blocks between the reads
   for (int cloud_number = 0; cloud_number < 6; ++cloud_number) {
