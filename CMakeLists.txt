@@ -91,10 +91,28 @@ foreach(target isomatch_objects isomatch isomatch_shared)
   target_compile_definitions(${target} PUBLIC CGAL_DISABLE_ROUNDING_MATH_CHECK=1)
 endforeach()
 
+# The tool is libexec/isomatch/isomatch; what users run, isomatch in the build folder and
+# bin/isomatch installed, is a launcher that starts it with huge pages for its heap
+# (tool/launcher/isomatch_launcher.cpp). The installed launcher is built separately because its
+# path to the tool differs.
 file(GLOB ISOMATCH_TOOL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tool/*.cpp)
 add_executable(isomatch_tool ${ISOMATCH_TOOL_SOURCES})
-set_target_properties(isomatch_tool PROPERTIES OUTPUT_NAME isomatch)
+set_target_properties(isomatch_tool PROPERTIES OUTPUT_NAME isomatch
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/libexec/isomatch)
 target_link_libraries(isomatch_tool PRIVATE isomatch)
+file(RELATIVE_PATH ISOMATCH_INSTALLED_TOOL_PATH ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBEXECDIR}/isomatch/isomatch)
+foreach(variant build installed)
+  add_executable(isomatch_launcher_${variant} ${PROJECT_SOURCE_DIR}/tool/launcher/isomatch_launcher.cpp)
+  set_target_properties(isomatch_launcher_${variant} PROPERTIES OUTPUT_NAME isomatch)
+  # The C library alone: each dependency the launcher loaded would lengthen every command.
+  target_link_options(isomatch_launcher_${variant} PRIVATE -Wl,--as-needed)
+  target_compile_options(isomatch_launcher_${variant} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -fno-exceptions>)
+  add_dependencies(isomatch_launcher_${variant} isomatch_tool)
+endforeach()
+target_compile_definitions(isomatch_launcher_build PRIVATE ISOMATCH_TOOL_PATH="libexec/isomatch/isomatch")
+target_compile_definitions(isomatch_launcher_installed PRIVATE ISOMATCH_TOOL_PATH="${ISOMATCH_INSTALLED_TOOL_PATH}")
+set_target_properties(isomatch_launcher_installed PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/installed)
 
 if(ISOMATCH_BUILD_BENCHMARK AND EXISTS ${PROJECT_SOURCE_DIR}/benchmark/CMakeLists.txt)
   add_subdirectory(benchmark)
@@ -138,7 +156,8 @@ install(TARGETS isomatch isomatch_shared EXPORT isomatch_targets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS isomatch_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS isomatch_tool RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/isomatch)
+install(TARGETS isomatch_launcher_installed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/isomatch DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT isomatch_targets NAMESPACE isomatch:: FILE isomatchTargets.cmake DESTINATION ${ISOMATCH_CMAKE_DIR})
 if(TARGET TBB::tbb)

@@ -38,6 +38,6 @@ if(ISOMATCH_BUILD_TESTS)
     get_filename_component(name ${test_file} NAME_WE)
     add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
     set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ISOMATCH_TOOL=$<TARGET_FILE:isomatch_tool>;ISOMATCH_SHARED_DATA=${ISOMATCH_SHARED_DATA}")
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ISOMATCH_TOOL=$<TARGET_FILE:isomatch_launcher_build>;ISOMATCH_SHARED_DATA=${ISOMATCH_SHARED_DATA}")
   endforeach()
 endif()

@@ -12,9 +12,9 @@ foreach(source ${ISOMATCH_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE isomatch Boost::unit_test_framework)
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
     ISOMATCH_SHARED_DATA="${ISOMATCH_SHARED_DATA}"
-    ISOMATCH_TOOL="$<TARGET_FILE:isomatch_tool>")
+    ISOMATCH_TOOL="$<TARGET_FILE:isomatch_launcher_build>")
   if(name MATCHES "^test_tool_")
-    add_dependencies(${name} isomatch_tool)  # these run the built tool
+    add_dependencies(${name} isomatch_launcher_build)  # these run the built tool
   endif()
   if(name STREQUAL "test_tool_benchmark")
     add_dependencies(${name} isomatch_benchmark)

@@ -16,7 +16,7 @@ endfunction()
 file(REMOVE_RECURSE ${WORK_DIR})
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
 foreach(file lib/cmake/isomatch/isomatchConfig.cmake lib/cmake/isomatch/isomatchConfigVersion.cmake
-        lib/libisomatch.a lib/libisomatch.so include/isomatch/descriptors.h bin/isomatch)
+        lib/libisomatch.a lib/libisomatch.so include/isomatch/descriptors.h bin/isomatch libexec/isomatch/isomatch)
   if(NOT EXISTS ${WORK_DIR}/prefix/${file})
     message(FATAL_ERROR "the installation lacks ${file}")
   endif()
@@ -34,4 +34,4 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/consumer -B ${WORK_DIR}/build -DC
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCONSUMER_STATIC=${CONSUMER_STATIC} ${launcher})
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
-run(${WORK_DIR}/prefix/bin/isomatch --help)  # the installed tool runs
+run(${WORK_DIR}/prefix/bin/isomatch --help)  # the installed launcher finds the installed tool

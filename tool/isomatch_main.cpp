@@ -3,15 +3,11 @@
 
 #include <isomatch/exceptions.h>
 
-#include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <iostream>
-#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
-#include <unistd.h>
 #endif
 
 namespace {
@@ -68,35 +64,14 @@ void print_usage(std::ostream& out) {
   out << "\nexit codes: 0 success, 1 bad input file, 2 usage error, 3 solver failure, 4 internal error\n";
 }
 
-#if defined(__GLIBC__)
-/// Runs the tool again with glibc's transparent huge pages for the heap (the tunable
-/// glibc.malloc.hugetlb=1, which glibc reads only at start), when the kernel gives them on
-/// request only ("madvise", the usual default) and the caller has not chosen. The sparse
-/// triangular solves and the factorizations walk tens of megabytes, and with 4 KB pages the TLB
-/// misses cost about 15 % of `spectrum michael0 --k 11` (median 0.584 -> 0.497 s; cat7 0.290 ->
-/// 0.253 s; doc/results.md). Returns if anything fails; the tool then runs as it is.
-void rerun_with_huge_pages(char** argv) {
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;
-  std::string mode;
-  std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), mode);
-  if (mode.find("[madvise]") == std::string::npos) return;
-  const std::string value = tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1"
-                                                  : std::string("glibc.malloc.hugetlb=1");
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
-}
-#endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace isomatch::tool;
 #if defined(__GLIBC__)
-  // Not for index: with one mesh per core the two cores share the memory bus, and huge pages
-  // gained nothing there (TOSCA, --jobs 2: 27.2 s without, 27.4 s with) but 46 MB of peak memory
-  // (278 against 324 MB).
-  if (argc < 2 || std::strcmp(argv[1], "index") != 0) rerun_with_huge_pages(argv);
+  // Huge pages for the heap are asked for by bin/isomatch (tool/launcher), which starts this
+  // program with the tunable that glibc reads only at start.
   // A mesh's matrices, factors and bases (megabytes to tens of megabytes each) are allocated and
   // freed several times per mesh. By default glibc gives every such block back to the kernel when
   // it is freed, and the next one page-faults afresh: that was 15 % of `spectrum michael0 --k 11`
