@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 
@@ -104,19 +105,41 @@ std::string face_text(const Polygon_soup& soup, const Triangle& t) {
 
 double triangle_area(const Polygon_soup& soup, const Triangle& t) { return polygon_area(soup, t); }
 
-/// Exact duplicates of a point are one vertex (STL files and some exporters repeat them).
+/// A hash of a point's coordinates in which -0.0 and 0.0 agree (they compare equal).
+std::uint64_t point_hash(const std::array<double, 3>& p) {
+  std::uint64_t h = 0;
+  for (double c : p) {
+    const double normalized = c + 0.0;  // -0.0 + 0.0 is 0.0
+    std::uint64_t bits;
+    std::memcpy(&bits, &normalized, sizeof bits);
+    h = (h ^ bits) * 0x9E3779B97F4A7C15ull;  // Fibonacci hashing; the top bits index the table
+    h ^= h >> 29;
+  }
+  return h;
+}
+
+/// Exact duplicates of a point are one vertex (STL files and some exporters repeat them): each
+/// point becomes the first point equal to it, found in a hash table (open addressing, at most
+/// half full). A sort of the points had been a sixth of the validation of a TOSCA mesh.
 void merge_duplicate_points(Polygon_soup& soup, Mesh_report& report) {
-  std::vector<std::uint32_t> order(soup.points.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return soup.points[a] < soup.points[b] || (soup.points[a] == soup.points[b] && a < b);
-  });
-  std::vector<std::uint32_t> canonical(soup.points.size());
+  const std::size_t n = soup.points.size();
+  int bits = 1;
+  while ((std::size_t(1) << bits) < 2 * n) ++bits;
+  const std::size_t mask = (std::size_t(1) << bits) - 1;
+  std::vector<std::uint32_t> table(mask + 1, UINT32_MAX);
+  std::vector<std::uint32_t> canonical(n);
   std::size_t merged = 0;
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    const bool same = i > 0 && soup.points[order[i]] == soup.points[order[i - 1]];
-    canonical[order[i]] = same ? canonical[order[i - 1]] : order[i];
-    merged += same;
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const std::array<double, 3>& p = soup.points[v];
+    std::size_t slot = static_cast<std::size_t>(point_hash(p) >> (64 - bits));
+    while (table[slot] != UINT32_MAX && soup.points[table[slot]] != p) slot = (slot + 1) & mask;
+    if (table[slot] == UINT32_MAX) {
+      table[slot] = v;
+      canonical[v] = v;
+    } else {
+      canonical[v] = table[slot];
+      ++merged;
+    }
   }
   if (merged == 0) return;
   for (auto& polygon : soup.polygons)
