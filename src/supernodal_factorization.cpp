@@ -30,9 +30,14 @@ void require_compressed_square(const Sparse& matrix, const char* who) {
 }  // namespace
 
 Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> fill_reducing_ordering(const Sparse& symmetric) {
-  // As SimplicialCholeskyBase::ordering: AMD gives the inverse permutation.
+  // As SimplicialCholeskyBase::ordering: AMD on the pattern of both triangles gives the inverse
+  // permutation. Eigen's AMD routine itself, without AMDOrdering's first step, which forms the
+  // pattern of A^T + A: for a symmetric matrix that is A's own, and forming it had been an eighth
+  // of the ordering (1.2 of 9.5 ms on cat7). The routine works in the arrays of its argument.
+  Sparse workspace = symmetric;
+  workspace.makeCompressed();
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> inverse;
-  Eigen::AMDOrdering<int>()(symmetric, inverse);
+  Eigen::internal::minimum_degree_ordering(workspace, inverse);
   return inverse.inverse();
 }
 
