@@ -2,7 +2,6 @@
 #include <isomatch/internal/mesh_readers.h>
 
 #include <algorithm>
-#include <cctype>
 #include <charconv>
 #include <cstring>
 
@@ -87,7 +86,7 @@ class Off_parser {
   }
   void skip_space_and_comments() {
     while (m_cursor < m_end) {
-      if (std::isspace(static_cast<unsigned char>(*m_cursor))) ++m_cursor;
+      if (is_space(*m_cursor)) ++m_cursor;
       else if (*m_cursor == '#') skip_rest_of_line();
       else break;
     }
@@ -97,13 +96,13 @@ class Off_parser {
   }
   std::string token() {
     const char* start = m_cursor;
-    while (m_cursor < m_end && !std::isspace(static_cast<unsigned char>(*m_cursor)) && *m_cursor != '#') ++m_cursor;
+    while (m_cursor < m_end && !is_space(*m_cursor) && *m_cursor != '#') ++m_cursor;
     return std::string(start, m_cursor);
   }
   std::string next_token_for_message() {
     const char* start = m_cursor;
     const char* stop = start;
-    while (stop < m_end && !std::isspace(static_cast<unsigned char>(*stop)) && stop - start < 32) ++stop;
+    while (stop < m_end && !is_space(*stop) && stop - start < 32) ++stop;
     return std::string(start, stop);
   }
   double real(const char* what) {
@@ -112,7 +111,7 @@ class Off_parser {
     double value = 0;
     const char* start = (*m_cursor == '+') ? m_cursor + 1 : m_cursor;
     auto [next, error] = std::from_chars(start, m_end, value);
-    if (error != std::errc() || (next < m_end && !std::isspace(static_cast<unsigned char>(*next)) && *next != '#'))
+    if (error != std::errc() || (next < m_end && !is_space(*next) && *next != '#'))
       fail(std::string("expected ") + what + ", found '" + next_token_for_message() + "'");
     m_cursor = next;
     return value;
@@ -123,7 +122,7 @@ class Off_parser {
     long long value = 0;
     const char* start = (*m_cursor == '+') ? m_cursor + 1 : m_cursor;
     auto [next, error] = std::from_chars(start, m_end, value);
-    if (error != std::errc() || (next < m_end && !std::isspace(static_cast<unsigned char>(*next)) && *next != '#'))
+    if (error != std::errc() || (next < m_end && !is_space(*next) && *next != '#'))
       fail(std::string("expected ") + what + " (an integer), found '" + next_token_for_message() + "'");
     m_cursor = next;
     return value;

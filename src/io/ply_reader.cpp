@@ -2,7 +2,6 @@
 #include <isomatch/internal/mesh_readers.h>
 
 #include <algorithm>
-#include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
@@ -215,13 +214,13 @@ class Ply_parser {
   }
 
   void skip_space() {
-    while (m_cursor < m_end && std::isspace(static_cast<unsigned char>(*m_cursor))) ++m_cursor;
+    while (m_cursor < m_end && is_space(*m_cursor)) ++m_cursor;
   }
   /// The next ASCII number token.
   std::pair<const char*, const char*> token() {
     skip_space();
     const char* start = m_cursor;
-    while (m_cursor < m_end && !std::isspace(static_cast<unsigned char>(*m_cursor))) ++m_cursor;
+    while (m_cursor < m_end && !is_space(*m_cursor)) ++m_cursor;
     if (start == m_cursor) fail("truncated: expected a number, reached the end of the file");
     return {*start == '+' ? start + 1 : start, m_cursor};
   }

@@ -4,7 +4,6 @@
 #include <isomatch/internal/mesh_readers.h>
 
 #include <algorithm>
-#include <cctype>
 #include <charconv>
 #include <cmath>
 
@@ -29,15 +28,13 @@ Polygon_soup read_xyz(const std::string& path, const std::string& content) {
     const char* p = cursor;
     cursor = stop < end ? stop + 1 : end;
     while (true) {
-      while (p < stop && std::isspace(static_cast<unsigned char>(*p))) ++p;
+      while (p < stop && is_space(*p)) ++p;
       if (p >= stop || *p == '#') break;
       double value = 0;
       const char* start = *p == '+' ? p + 1 : p;
       auto [next, error] = std::from_chars(start, stop, value);
-      if (error != std::errc() || (next < stop && !std::isspace(static_cast<unsigned char>(*next))))
-        fail("expected a number, found '" + std::string(p, std::find_if(p, stop, [](char c) {
-                                                             return std::isspace(static_cast<unsigned char>(c));
-                                                           })).substr(0, 32) + "'");
+      if (error != std::errc() || (next < stop && !is_space(*next)))
+        fail("expected a number, found '" + std::string(p, std::find_if(p, stop, is_space)).substr(0, 32) + "'");
       values.push_back(value);
       p = next;
     }

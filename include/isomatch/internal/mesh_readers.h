@@ -22,6 +22,11 @@ Polygon_soup read_xyz(const std::string& path, const std::string& content);  ///
 /// Whether `s` ends with the lower-case `suffix`, ignoring the case of `s` (MESH.OFF is an OFF file).
 bool ends_with(const std::string& s, const std::string& suffix);
 
+/// Whether `c` is white space in the C locale (space, \t, \n, \v, \f, \r), whatever the
+/// program's locale: the text formats are defined in those bytes, and std::isspace, a call into
+/// the locale per character, had been a fifth of parsing an OFF file.
+inline bool is_space(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 /// `path` without a trailing .xz or .gz.
 std::string strip_compression_suffix(const std::string& path);
 
