@@ -609,6 +609,21 @@ BOOST_AUTO_TEST_CASE(duplicated_vertices_are_merged_and_reported) {
   BOOST_TEST(report.removed_duplicate_faces == 1u);
   BOOST_TEST(single.number_of_faces() == 1u);
   BOOST_TEST(single.number_of_vertices() == 3u);
+  // -0 and 0 are the same coordinate (they compare equal, their bits differ); copies are
+  // merged into the first of them, whatever their order in the file.
+  write_bytes(folder.file("signed_zero.off"),
+              "OFF\n6 2 0\n1 1 0\n0 0 0\n1 0 -0\n-0 0 0\n0 1 0\n1 -0 0\n3 1 2 0\n3 3 0 4\n");
+  const Mesh zeros = read_valid(folder.file("signed_zero.off"), &report);
+  BOOST_TEST(report.merged_duplicate_points == 2u);
+  BOOST_TEST(zeros.number_of_vertices() == 4u);
+  BOOST_TEST(zeros.number_of_edges() == 5u);
+  BOOST_TEST(border_cycles(zeros) == 1u);
+  std::vector<std::array<double, 3>> kept;
+  for (auto v : zeros.vertices()) kept.push_back({zeros.point(v).x(), zeros.point(v).y(), zeros.point(v).z()});
+  BOOST_TEST(kept.size() == 4u);
+  // Vertex 2 (1 0 -0) is kept with its own coordinates, not those of its later copy (1 -0 0).
+  BOOST_TEST((std::signbit(kept[2][2]) && !std::signbit(kept[2][1])));
+  BOOST_TEST(!std::signbit(kept[1][0]));  // vertex 1 (0 0 0), not its copy -0 0 0
 }
 
 BOOST_AUTO_TEST_CASE(inconsistent_orientation_is_repaired) {
