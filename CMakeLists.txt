@@ -25,6 +25,9 @@ set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL 5.5 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS iostreams unit_test_framework)
+# liblzma directly too: the OFF reader parses an xz file while it is decompressed
+# (Streamed_content), which Boost.Iostreams' stream cannot do.
+find_package(LibLZMA REQUIRED)
 find_package(TBB QUIET CONFIG)
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
 
@@ -82,7 +85,8 @@ add_library(isomatch::isomatch_static ALIAS isomatch)
 foreach(target isomatch_objects isomatch isomatch_shared)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${target} PUBLIC CGAL::CGAL Eigen3::Eigen Boost::iostreams $<BUILD_INTERFACE:isomatch_options>)
+  target_link_libraries(${target} PUBLIC CGAL::CGAL Eigen3::Eigen Boost::iostreams LibLZMA::LibLZMA
+                        $<BUILD_INTERFACE:isomatch_options>)
   target_compile_options(${target} PUBLIC "$<INSTALL_INTERFACE:${ISOMATCH_CODE_OPTIONS}>")
   if(TARGET TBB::tbb)
     target_link_libraries(${target} PUBLIC TBB::tbb)

@@ -12,19 +12,21 @@ namespace {
 
 using internal::ends_with;
 
-/// One row per format: its extension and its reader. Adding a format = one reader in src/io/,
-/// its row here, one fuzz target (doc/design.md).
+/// One row per format: its extension and its reader, and the reader that parses while the file
+/// is decompressed if the format has one. Adding a format = one reader in src/io/, its row
+/// here, one fuzz target (doc/design.md).
 struct Format_entry {
   const char* extension;
   Polygon_soup (*read)(const std::string& path, const std::string& content);
+  Polygon_soup (*read_streamed)(const std::string& path, internal::Streamed_content& content);
 };
 const Format_entry formats[] = {
-    {".off", internal::read_off},
-    {".ply", internal::read_ply},
-    {".obj", internal::read_obj},
-    {".stl", internal::read_stl},
-    {".xyz", internal::read_xyz},
-    {".pts", internal::read_xyz},
+    {".off", internal::read_off, internal::read_off},
+    {".ply", internal::read_ply, nullptr},
+    {".obj", internal::read_obj, nullptr},
+    {".stl", internal::read_stl, nullptr},
+    {".xyz", internal::read_xyz, nullptr},
+    {".pts", internal::read_xyz, nullptr},
 };
 
 const Format_entry& format_of(const std::string& path) {
@@ -41,7 +43,10 @@ const Format_entry& format_of(const std::string& path) {
 
 Polygon_soup read_polygon_soup(const std::string& path) {
   const Format_entry& entry = format_of(path);
-  return entry.read(path, internal::read_file_content(path));
+  std::string raw = internal::read_raw_file(path);
+  if (entry.read_streamed)
+    if (const auto stream = internal::Streamed_content::start(path, raw)) return entry.read_streamed(path, *stream);
+  return entry.read(path, internal::decompressed_content(path, std::move(raw)));
 }
 
 std::vector<std::array<double, 3>> read_point_cloud(const std::string& path) {

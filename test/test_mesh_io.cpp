@@ -1,10 +1,12 @@
 #define BOOST_TEST_MODULE mesh_io
 #include <boost/test/unit_test.hpp>
 
+#include <isomatch/internal/mesh_readers.h>
 #include <isomatch/internal/mesh_topology.h>
 #include <isomatch/internal/triangle_arrays.h>
 #include <isomatch/mesh_io.h>
 #include <isomatch/shape_generators.h>
+#include <isomatch/threads.h>
 
 #include <CGAL/Polygon_mesh_processing/compute_normal.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -387,6 +389,68 @@ BOOST_AUTO_TEST_CASE(compressed_copies_read_like_the_original) {
       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   write_bytes(folder.file("triangle.ply.xz"), compress(ply, Codec::xz));
   BOOST_TEST(read_valid(folder.file("triangle.ply.xz")).number_of_faces() == 1u);
+}
+
+BOOST_AUTO_TEST_CASE(an_xz_file_parsed_while_it_is_decompressed_reads_as_the_whole_file) {
+  // A sphere of 10,242 vertices in free-form OFF, some 700 kB, so that the decompression
+  // publishes it in many chunks: comments longer than a chunk, a vertex's coordinates spread
+  // over lines, runs of blank space, a face whose corners span lines.
+  const Mesh sphere = make_icosphere(5);
+  std::ostringstream text;
+  text.precision(17);
+  text << "# a comment before the header\nOFF\n" << sphere.number_of_vertices() << " " << sphere.number_of_faces()
+       << " 0\n";
+  std::size_t i = 0;
+  for (auto v : sphere.vertices()) {
+    const auto& p = sphere.point(v);
+    if (i % 997 == 0) text << "# " << std::string(70000, 'x') << "\n";  // longer than a 64 kB chunk
+    if (i % 3 == 0) text << p.x() << "\n" << p.y() << "\n\n" << p.z() << "\n";
+    else text << p.x() << " \t " << p.y() << " " << p.z() << "   \n";
+    ++i;
+  }
+  i = 0;
+  for (auto f : sphere.faces()) {
+    text << "3";
+    for (auto v : CGAL::vertices_around_face(sphere.halfedge(f), sphere)) text << (i % 5 == 0 ? "\n" : " ") << static_cast<std::size_t>(v);
+    text << (i % 7 == 0 ? " # a face comment\n" : "\n");
+    ++i;
+  }
+  Temporary_folder folder("mesh_io");
+  const std::string path = folder.file("sphere.off.xz");
+  write_bytes(path, compress(text.str(), Codec::xz));
+  std::string raw = internal::read_raw_file(path);
+  const auto stream = internal::Streamed_content::start(path, raw);
+  if (all_cores() < 2) {
+    BOOST_TEST(!stream.get());  // one thread: the file is decompressed, then parsed
+    BOOST_TEST_MESSAGE("one core only: the streamed reading is not used");
+    return;
+  }
+  BOOST_TEST_REQUIRE(stream.get() != nullptr);
+  BOOST_TEST(stream->size() == text.str().size());
+  const Polygon_soup streamed = internal::read_off(path, *stream);
+  const Polygon_soup whole = internal::read_off(path, text.str());
+  BOOST_TEST(streamed.points.size() == sphere.number_of_vertices());
+  BOOST_TEST((streamed.points == whole.points));
+  BOOST_TEST((streamed.polygons == whole.polygons));
+  BOOST_TEST(std::memcmp(stream->data(), text.str().data(), text.str().size()) == 0);
+  // A syntax error far into the file: the same message as the whole file's reading.
+  std::string broken = text.str();
+  broken[broken.rfind("\n3") + 1] = 'x';  // the start of a line, not in a comment
+  const std::string broken_path = folder.file("broken.off.xz");
+  write_bytes(broken_path, compress(broken, Codec::xz));
+  std::string message_streamed, message_whole;
+  try {
+    read_polygon_soup(broken_path);
+  } catch (const Input_error& e) {
+    message_streamed = e.what();
+  }
+  try {
+    internal::read_off(broken_path, broken);
+  } catch (const Input_error& e) {
+    message_whole = e.what();
+  }
+  BOOST_TEST(!message_whole.empty());
+  BOOST_TEST(message_streamed == message_whole);
 }
 
 BOOST_AUTO_TEST_CASE(truncated_and_corrupted_compressed_files) {

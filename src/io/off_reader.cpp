@@ -10,11 +10,15 @@ namespace internal {
 namespace {
 
 /// A straight OFF parser over the in-memory content: about 15x faster than CGAL's stream
-/// reader on TOSCA's 3 MB files, and it can say where a file is malformed.
+/// reader on TOSCA's 3 MB files, and it can say where a file is malformed. With a
+/// Streamed_content it reads the bytes decompressed so far (up to m_limit) and waits for more
+/// where they end; an error waits for the whole file first, so that a corrupted stream is
+/// reported as such rather than as the garbage it decompressed to.
 class Off_parser {
  public:
-  Off_parser(const std::string& path, const std::string& content)
-      : m_path(path), m_begin(content.data()), m_cursor(content.data()), m_end(content.data() + content.size()) {}
+  Off_parser(const std::string& path, const char* content, std::size_t size, Streamed_content* stream)
+      : m_path(path), m_begin(content), m_cursor(content), m_end(content + size),
+        m_limit(stream ? content : m_end), m_stream(stream) {}
 
   Polygon_soup parse() {
     skip_space_and_comments();
@@ -72,57 +76,74 @@ class Off_parser {
     if (!at_end())
       fail("the file holds data after the " + std::to_string(declared_faces) +
            " faces the header declares (wrong counts in the header?)");
+    if (m_stream) m_stream->finish();  // its integrity check comes last
     return soup;
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
+  [[noreturn]] void fail(const std::string& what) {
+    read_all();
     const long line = 1 + std::count(m_begin, m_cursor, '\n');
     throw Input_error(m_path + ": line " + std::to_string(line) + ": " + what);
   }
+  /// Whether a byte is at the cursor, waiting for the decompression if it has not got there.
+  bool readable() {
+    if (m_cursor < m_limit) return true;
+    if (m_limit == m_end) return false;
+    m_limit = m_begin + m_stream->readable_beyond(static_cast<std::size_t>(m_cursor - m_begin));
+    return m_cursor < m_limit;
+  }
+  void read_all() {
+    if (m_limit == m_end) return;
+    m_stream->finish();
+    m_limit = m_end;
+  }
   bool at_end() {
     skip_space_and_comments();
-    return m_cursor >= m_end;
+    return !readable();
   }
   void skip_space_and_comments() {
-    while (m_cursor < m_end) {
+    while (readable()) {
       if (is_space(*m_cursor)) ++m_cursor;
       else if (*m_cursor == '#') skip_rest_of_line();
       else break;
     }
   }
   void skip_rest_of_line() {
-    while (m_cursor < m_end && *m_cursor != '\n') ++m_cursor;
+    while (readable() && *m_cursor != '\n') ++m_cursor;
   }
   std::string token() {
     const char* start = m_cursor;
-    while (m_cursor < m_end && !is_space(*m_cursor) && *m_cursor != '#') ++m_cursor;
+    while (readable() && !is_space(*m_cursor) && *m_cursor != '#') ++m_cursor;
     return std::string(start, m_cursor);
   }
   std::string next_token_for_message() {
+    read_all();
     const char* start = m_cursor;
     const char* stop = start;
     while (stop < m_end && !is_space(*stop) && stop - start < 32) ++stop;
     return std::string(start, stop);
   }
+  // A number that begins before m_limit ends before it (the bytes up to it end with white
+  // space), so from_chars stops at m_limit.
   double real(const char* what) {
     skip_space_and_comments();
-    if (m_cursor >= m_end) fail(std::string("truncated: expected ") + what + ", reached the end of the file");
+    if (!readable()) fail(std::string("truncated: expected ") + what + ", reached the end of the file");
     double value = 0;
     const char* start = (*m_cursor == '+') ? m_cursor + 1 : m_cursor;
-    auto [next, error] = std::from_chars(start, m_end, value);
-    if (error != std::errc() || (next < m_end && !is_space(*next) && *next != '#'))
+    auto [next, error] = std::from_chars(start, m_limit, value);
+    if (error != std::errc() || (next < m_limit && !is_space(*next) && *next != '#'))
       fail(std::string("expected ") + what + ", found '" + next_token_for_message() + "'");
     m_cursor = next;
     return value;
   }
   long long integer(const char* what) {
     skip_space_and_comments();
-    if (m_cursor >= m_end) fail(std::string("truncated: expected ") + what + ", reached the end of the file");
+    if (!readable()) fail(std::string("truncated: expected ") + what + ", reached the end of the file");
     long long value = 0;
     const char* start = (*m_cursor == '+') ? m_cursor + 1 : m_cursor;
-    auto [next, error] = std::from_chars(start, m_end, value);
-    if (error != std::errc() || (next < m_end && !is_space(*next) && *next != '#'))
+    auto [next, error] = std::from_chars(start, m_limit, value);
+    if (error != std::errc() || (next < m_limit && !is_space(*next) && *next != '#'))
       fail(std::string("expected ") + what + " (an integer), found '" + next_token_for_message() + "'");
     m_cursor = next;
     return value;
@@ -132,12 +153,18 @@ class Off_parser {
   const char* m_begin;
   const char* m_cursor;
   const char* m_end;
+  const char* m_limit;  ///< the end of what may be read now (m_end without a stream)
+  Streamed_content* m_stream;
 };
 
 }  // namespace
 
 Polygon_soup read_off(const std::string& path, const std::string& content) {
-  return Off_parser(path, content).parse();
+  return Off_parser(path, content.data(), content.size(), nullptr).parse();
+}
+
+Polygon_soup read_off(const std::string& path, Streamed_content& content) {
+  return Off_parser(path, content.data(), content.size(), &content).parse();
 }
 
 }  // namespace internal
