@@ -374,17 +374,19 @@ void sparse_ritz_pairs(Multiplicity_check::State& state, bool check_follows) {
   // S's pattern is that of S - sigma B (the FEM matrices share theirs; a lumped B is diagonal).
   factor.p = fill_reducing_ordering(unit.stiffness);
   // From here on only P S P^T and P B P^T are used (the operator; the inertia count, which
-  // factors them in that order), so they replace S and B. A deferred check, which runs beside
-  // other work, assembles P S P^T and analyses the pattern again (8 and 8.5 ms on michael0) rather
-  // than holding them (4.4 and 3.5 MB) through the solve's peak.
-  Sparse shifted = permuted_symmetric(Sparse(unit.stiffness - unit_area_shift * unit.mass), factor.p);
+  // factors them in that order), so they replace S and B, and P (S - sigma B) P^T is formed from
+  // them: the same entries, each the same difference, and one permutation fewer than permuting
+  // it as well (1.3 ms on cat7). A deferred check, which runs beside other work, assembles
+  // P S P^T and analyses the pattern again (8 and 8.5 ms on michael0) rather than holding them
+  // (4.4 and 3.5 MB) through the solve's peak.
   {
     Sparse mass = permuted_symmetric(unit.mass, factor.p);
     unit.mass.swap(mass);  // Eigen 3.4's SparseMatrix has no move assignment
-    Sparse stiffness;
-    if (check_follows) stiffness = permuted_symmetric(unit.stiffness, factor.p);
+    Sparse stiffness = permuted_symmetric(unit.stiffness, factor.p);
     unit.stiffness.swap(stiffness);
   }
+  Sparse shifted = unit.stiffness - unit_area_shift * unit.mass;
+  if (!check_follows) Sparse().swap(unit.stiffness);
   factor.structure = std::make_unique<Supernodal_structure>(shifted);
   const bool factored = supernodal_cholesky(shifted, *factor.structure, factor.lower);
   Sparse().swap(shifted);  // the factor is all that is kept of it
