@@ -433,6 +433,18 @@ BOOST_AUTO_TEST_CASE(an_xz_file_parsed_while_it_is_decompressed_reads_as_the_who
   BOOST_TEST((streamed.points == whole.points));
   BOOST_TEST((streamed.polygons == whole.polygons));
   BOOST_TEST(std::memcmp(stream->data(), text.str().data(), text.str().size()) == 0);
+  // A content of exactly three 64 kB chunks: the call that fills the last one can stop before
+  // the stream's checks, which are then read with no room left.
+  std::string exact = off_text(make_icosphere(3));
+  BOOST_TEST_REQUIRE(exact.size() + 3 < 3u * 65536u);
+  exact += "# " + std::string(3 * 65536 - exact.size() - 3, 'x') + "\n";
+  const std::string exact_path = folder.file("exact.off.xz");
+  write_bytes(exact_path, compress(exact, Codec::xz));
+  std::string exact_raw = internal::read_raw_file(exact_path);
+  const auto exact_stream = internal::Streamed_content::start(exact_path, exact_raw);
+  BOOST_TEST_REQUIRE(exact_stream.get() != nullptr);
+  BOOST_TEST(exact_stream->size() == 3u * 65536u);
+  BOOST_TEST((internal::read_off(exact_path, *exact_stream).polygons == internal::read_off(exact_path, exact).polygons));
   // A syntax error far into the file: the same message as the whole file's reading.
   std::string broken = text.str();
   broken[broken.rfind("\n3") + 1] = 'x';  // the start of a line, not in a comment

@@ -160,7 +160,12 @@ void Streamed_content::decompress() {
     stream.next_out = room > 0 ? out + produced : &beyond;
     stream.avail_out = room > 0 ? room : 1;
     result = lzma_code(&stream, LZMA_FINISH);
-    if (room == 0 && stream.avail_out == 0) break;  // more data than the index declares
+    if (room == 0) {
+      // All declared bytes are out; what is left is the stream's checks (a full output buffer
+      // had stopped the last call before them), or data the index does not declare.
+      if (stream.avail_out == 0) break;
+      continue;
+    }
     produced += room - stream.avail_out;
     std::size_t readable = produced;
     if (produced < m_size)
