@@ -463,6 +463,15 @@ BOOST_AUTO_TEST_CASE(an_xz_file_parsed_while_it_is_decompressed_reads_as_the_who
   }
   BOOST_TEST(!message_whole.empty());
   BOOST_TEST(message_streamed == message_whole);
+  // A syntax error in a file whose data decompresses but whose check (CRC64, the 8 bytes before
+  // the index) is wrong: the stream is corrupted, as the whole file's reading says.
+  std::string packed = compress("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 x\n", Codec::xz);
+  const std::size_t backward_size = 4 * (1 + std::size_t(static_cast<unsigned char>(packed[packed.size() - 8])) +
+                                         256 * std::size_t(static_cast<unsigned char>(packed[packed.size() - 7])));
+  packed[packed.size() - 12 - backward_size - 1] ^= 0x01;  // the last byte of the check
+  const std::string bad_check = folder.file("bad_check.off.xz");
+  write_bytes(bad_check, packed);
+  expect_error<Input_error>(bad_check, "corrupted or truncated xz");
 }
 
 BOOST_AUTO_TEST_CASE(truncated_and_corrupted_compressed_files) {

@@ -76,7 +76,7 @@ class Off_parser {
     if (!at_end())
       fail("the file holds data after the " + std::to_string(declared_faces) +
            " faces the header declares (wrong counts in the header?)");
-    if (m_stream) m_stream->finish();  // its integrity check comes last
+    read_all();  // a stream's integrity check comes after its last byte
     return soup;
   }
 
@@ -93,8 +93,9 @@ class Off_parser {
     m_limit = m_begin + m_stream->readable_beyond(static_cast<std::size_t>(m_cursor - m_begin));
     return m_cursor < m_limit;
   }
+  /// Waits for the whole stream and its checks (all bytes can be out before a check fails).
   void read_all() {
-    if (m_limit == m_end) return;
+    if (!m_stream) return;
     m_stream->finish();
     m_limit = m_end;
   }
