@@ -5,10 +5,11 @@
 // trailer cut off.
 //
 // Beyond "no crash, only isomatch::Error": what read_descriptor() accepts, write_descriptor()
-// must write (in the layout it was read from: full for versions 1 and 2, compact for 3) as a
-// file read_descriptor() accepts again, and writing that one must give the
-// same bytes (the writer and the reader agree on the format); and the matchings must take it:
-// its dissimilarity to itself is 0 by both methods, as descriptor_database.h promises.
+// must write (in the layout it was read from: full for version 4, compact for 5) as a file
+// read_descriptor() accepts again, and writing that one must give the same bytes (the writer
+// and the reader agree on the format); a descriptor of versions 1 to 3 has no sorted feature
+// and must be refused by the writer; and the matchings must take it: its dissimilarity to
+// itself is 0 by BGM, FV and sorted, as descriptor_database.h promises.
 #include "fuzz_support.h"
 
 #include <isomatch/descriptor_database.h>
@@ -45,20 +46,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Shape_descriptor descriptor;
   if (!isomatch::fuzz::reader_accepts("read_descriptor", [&] { descriptor = isomatch::read_descriptor(path); }))
     return 0;
-  const isomatch::Isod_version layout = isomatch::read_isod_version(path) == static_cast<std::uint32_t>(isomatch::Isod_version::compact)
-                                            ? isomatch::Isod_version::compact
-                                            : isomatch::Isod_version::full;
+  const std::uint32_t version = isomatch::read_isod_version(path);
+  const bool compact = version == static_cast<std::uint32_t>(isomatch::Isod_version::compact) ||
+                       version == isomatch::isod_version_3_compact;
+  const isomatch::Isod_version layout = compact ? isomatch::Isod_version::compact : isomatch::Isod_version::full;
   const std::string first = isomatch::fuzz::input_path("_first.isod"), second = isomatch::fuzz::input_path("_second.isod");
   const bool written = isomatch::fuzz::reader_accepts("write_descriptor", [&] {
     isomatch::write_descriptor(first, descriptor, layout);
   });
-  ISOMATCH_FUZZ_CHECK(written, "a descriptor read from a file can be written");
-  Shape_descriptor again;
-  const bool reread = isomatch::fuzz::reader_accepts("read_descriptor", [&] { again = isomatch::read_descriptor(first); });
-  ISOMATCH_FUZZ_CHECK(reread, "a written descriptor reads back");
-  isomatch::write_descriptor(second, again, layout);
-  ISOMATCH_FUZZ_CHECK(file_bytes(first) == file_bytes(second), "write(read(write(d))) has the bytes of write(d)");
-  for (const auto method : {isomatch::Matching_method::bipartite, isomatch::Matching_method::fiedler}) {
+  if (version < static_cast<std::uint32_t>(isomatch::Isod_version::full)) {
+    ISOMATCH_FUZZ_CHECK(descriptor.sorted_feature.size() == 0, "a descriptor of version 1 to 3 has a sorted feature");
+    ISOMATCH_FUZZ_CHECK(!written, "a descriptor without its sorted feature was written");
+  } else {
+    ISOMATCH_FUZZ_CHECK(written, "a descriptor read from a file can be written");
+    Shape_descriptor again;
+    const bool reread = isomatch::fuzz::reader_accepts("read_descriptor", [&] { again = isomatch::read_descriptor(first); });
+    ISOMATCH_FUZZ_CHECK(reread, "a written descriptor reads back");
+    isomatch::write_descriptor(second, again, layout);
+    ISOMATCH_FUZZ_CHECK(file_bytes(first) == file_bytes(second), "write(read(write(d))) has the bytes of write(d)");
+  }
+  for (const auto method : {isomatch::Matching_method::bipartite, isomatch::Matching_method::fiedler,
+                            isomatch::Matching_method::sorted}) {
     double self = -1;
     try {
       self = isomatch::dissimilarity(descriptor, descriptor, method);

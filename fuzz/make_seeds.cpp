@@ -4,6 +4,7 @@
 //   isomatch_fuzz_seeds <folder>   ->   <folder>/{off,ply,obj,stl,xyz,compressed,isod,csv}/...
 // so the corpora are reproducible from the sources and no binary file is committed.
 #include <isomatch/descriptors.h>
+#include <isomatch/matching.h>
 #include <isomatch/mesh_io.h>
 #include <isomatch/shape_generators.h>
 
@@ -380,6 +381,7 @@ void add_descriptor_seeds(Corpus& corpus) {
   single.fiedler.order = {0};
   single.fiedler.feature = single.pssd.row(0).transpose();
   single.fiedler.block_size = 6;
+  single.sorted_feature = isomatch::sorted_pssd_feature(single.pssd);
   corpus.add("isod", "single_reference.isod", isod_body(single, scratch));
   corpus.add("isod", "single_reference_compact.isod", isod_body(single, scratch, isomatch::Isod_version::compact));
 }

@@ -218,6 +218,14 @@ void bind_descriptor_class(py::module_& m) {
                               {static_cast<py::ssize_t>(d.pssd.cols() * sizeof(double)), sizeof(double)}, self);
       }, "(r, B + 4) float64: per reference point B histogram bins, b_max, b_max - b_min, mean squared\n"
          "normalized distance to Q, surface variation (paper §4.1)")
+      .def_property_readonly("sorted_feature", [](const py::object& self) {
+        const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
+        const py::ssize_t components = d.pssd.cols(), levels = components > 0 ? d.sorted_feature.size() / components : 0;
+        return read_only_view(d.sorted_feature.data(), {components, levels},
+                              {static_cast<py::ssize_t>(levels * sizeof(double)), sizeof(double)}, self);
+      }, "(B + 4, r) float64: row c is PSSD component c's distribution over all samples of Q, its sorted\n"
+         "values averaged over r equal shares (what method=\"sorted\" compares by L1); (B + 4, 0) for a\n"
+         "descriptor read from a .isod file of format version 3 or older")
       .def_property_readonly("reference_geodesics", [](const py::object& self) {
         const Shape_descriptor& d = self.cast<const Shape_descriptor&>();
         const Eigen::MatrixXd& g = d.reference_geodesics;

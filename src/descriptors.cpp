@@ -140,12 +140,17 @@ void assemble_descriptor(const Triangle_arrays& mesh, const Descriptor_parameter
   }
   const Eigen::MatrixXd& distances = spectral_distance ? spectral : a.samples.distances;
   const double maximum_distance = spectral_distance ? spectral.maxCoeff() : a.samples.g_max;
-  descriptor.pssd = point_statistical_descriptors(a.graph, a.samples, distances, maximum_distance,
-                                                  p.number_of_reference_points, p.histogram_bins);
-  const Eigen::Index r = descriptor.pssd.rows();
+  // The PSSDs of every sample: the first r are the reference points' (a row depends on Q, not on
+  // r), and the sorted feature describes the components' distributions over all of Q.
+  const Descriptor_matrix sample_pssds = point_statistical_descriptors(
+      a.graph, a.samples, distances, maximum_distance, a.samples.number_of_samples(), p.histogram_bins);
+  const std::size_t references =
+      std::min(p.number_of_reference_points, static_cast<std::size_t>(sample_pssds.rows()));
+  const auto r = static_cast<Eigen::Index>(references);
+  descriptor.pssd = sample_pssds.topRows(r);
   descriptor.reference_geodesics = distances.topLeftCorner(r, r) / maximum_distance;
   descriptor.fiedler = fiedler_feature(descriptor.pssd, descriptor.reference_geodesics);
-  descriptor.sorted_feature = sorted_pssd_feature(descriptor.pssd);
+  descriptor.sorted_feature = sorted_pssd_feature(sample_pssds, references);
   for (node_index node : a.samples.nodes) descriptor.samples.push_back(a.graph.positions[node]);
   descriptor.number_of_samples = descriptor.samples.size();
   descriptor.anchors = a.samples.anchors;
@@ -511,6 +516,7 @@ void write_full_layout(Byte_writer& w, const Shape_descriptor& d) {
   w.u64(static_cast<std::uint64_t>(d.fiedler.fiedler_vector.size()));
   w.f64s(d.fiedler.fiedler_vector.data(), static_cast<std::size_t>(d.fiedler.fiedler_vector.size()));
   w.f64s(d.fiedler.feature.data(), static_cast<std::size_t>(d.fiedler.feature.size()));
+  w.f64s(d.sorted_feature.data(), static_cast<std::size_t>(d.sorted_feature.size()));
 }
 
 void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
@@ -558,6 +564,10 @@ void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
   for (std::size_t i : d.fiedler.order) w.u16(static_cast<std::uint16_t>(i));
   w.f64(d.fiedler.algebraic_connectivity);
   w.f64(std::isfinite(d.fiedler.fiedler_gap) ? d.fiedler.fiedler_gap : -1.0);  // -1: undefined (r <= 2)
+  for (Eigen::Index i = 0; i < d.sorted_feature.size(); ++i) {
+    const double v = std::min(std::max(d.sorted_feature(i), 0.0), 1.0);
+    w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
+  }
 }
 
 /// Every PSSD component and every distance divided by its maximum lies in [0, 1] by
@@ -581,7 +591,16 @@ void read_fiedler_order(Byte_reader& r, Shape_descriptor& d, std::size_t refs, b
   d.fiedler.fiedler_gap = gap < 0 ? std::numeric_limits<double>::infinity() : gap;
 }
 
-void read_full_layout(Byte_reader& r, Shape_descriptor& d) {
+/// Checks the sorted feature just read (r levels of each of the c components): each component's
+/// values are a quantile function, so they must not decrease.
+void check_sorted_feature(Byte_reader& r, const Eigen::VectorXd& feature, std::size_t refs, std::size_t cols) {
+  for (std::size_t c = 0; c < cols; ++c)
+    for (std::size_t l = 1; l < refs; ++l)
+      if (feature(static_cast<Eigen::Index>(c * refs + l)) < feature(static_cast<Eigen::Index>(c * refs + l - 1)))
+        r.fail("the sorted feature is not sorted");
+}
+
+void read_full_layout(Byte_reader& r, Shape_descriptor& d, bool with_sorted_feature) {
   const Descriptor_parameters& p = d.parameters;
   const std::size_t refs = r.count(8, "reference point");
   const std::size_t cols = r.count(8, "descriptor column");
@@ -616,6 +635,13 @@ void read_full_layout(Byte_reader& r, Shape_descriptor& d) {
   r.need(8 * refs * cols);
   d.fiedler.feature.resize(static_cast<Eigen::Index>(refs * cols));
   for (std::size_t i = 0; i < refs * cols; ++i) d.fiedler.feature(static_cast<Eigen::Index>(i)) = r.f64();
+  if (with_sorted_feature) {
+    r.need(8 * refs * cols);
+    d.sorted_feature.resize(static_cast<Eigen::Index>(refs * cols));
+    for (std::size_t i = 0; i < refs * cols; ++i)
+      d.sorted_feature(static_cast<Eigen::Index>(i)) = unit_interval(r, r.f64(), "a sorted feature value");
+    check_sorted_feature(r, d.sorted_feature, refs, cols);
+  }
   if (!r.at_end()) r.fail("unexpected data after the descriptor");
   // The stored feature must be the PSSD rows in the stored order.
   for (std::size_t k2 = 0; k2 < refs; ++k2)
@@ -625,7 +651,7 @@ void read_full_layout(Byte_reader& r, Shape_descriptor& d) {
         r.fail("the Fiedler feature does not match the descriptors");
 }
 
-void read_compact_layout(Byte_reader& r, Shape_descriptor& d) {
+void read_compact_layout(Byte_reader& r, Shape_descriptor& d, bool with_sorted_feature) {
   const std::size_t refs = r.count(2, "reference point", false);
   const std::size_t cols = r.count(1, "descriptor column", false);
   const int bins = d.parameters.histogram_bins;
@@ -685,6 +711,14 @@ void read_compact_layout(Byte_reader& r, Shape_descriptor& d) {
   d.eigenvalues.resize(k);
   for (double& lambda : d.eigenvalues) lambda = r.f64();
   read_fiedler_order(r, d, refs, false);
+  if (with_sorted_feature) {
+    r.need(3 * refs * cols);
+    d.sorted_feature.resize(static_cast<Eigen::Index>(refs * cols));
+    for (std::size_t i = 0; i < refs * cols; ++i)
+      d.sorted_feature(static_cast<Eigen::Index>(i)) =
+          unit_interval(r, r.u24() * internal::descriptor_quantum, "a sorted feature value");
+    check_sorted_feature(r, d.sorted_feature, refs, cols);
+  }
   if (!r.at_end()) r.fail("unexpected data after the descriptor");
   // The feature is the PSSD rows in the stored order; the Fiedler vector itself is not stored.
   d.fiedler.block_size = cols;
@@ -718,6 +752,10 @@ void write_descriptor(const std::string& path, const Shape_descriptor& d, Isod_v
   if (version != Isod_version::full && version != Isod_version::compact)
     throw Parameter_error("write_descriptor: .isod layout " + std::to_string(static_cast<std::uint32_t>(version)) +
                           " does not exist (Isod_version::full or Isod_version::compact)");
+  if (d.sorted_feature.size() != d.pssd.size())
+    throw Parameter_error("write_descriptor: the descriptor of '" + d.name +
+                          "' has no sorted feature of its samples (it was read from a .isod file of format "
+                          "version 3 or older, or not made by describe_shape()): extract it again");
   Byte_writer w;
   w.bytes(isod_magic, 4);
   w.u32(static_cast<std::uint32_t>(version));
@@ -766,9 +804,13 @@ Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* file_ve
   } catch (const Parameter_error& e) {
     r.fail(std::string("a parameter out of its range: ") + e.what());
   }
-  if (version == static_cast<std::uint32_t>(Isod_version::compact)) read_compact_layout(r, d);
-  else read_full_layout(r, d);
-  d.sorted_feature = sorted_pssd_feature(d.pssd);
+  // Versions 1 to 3 have no sorted feature: Matching_method::sorted then sorts the PSSDs of the r
+  // reference points instead of describing all of Q (descriptor_database.cpp).
+  const bool with_sorted_feature = version >= static_cast<std::uint32_t>(Isod_version::full);
+  if (version == static_cast<std::uint32_t>(Isod_version::compact) || version == isod_version_3_compact)
+    read_compact_layout(r, d, with_sorted_feature);
+  else
+    read_full_layout(r, d, with_sorted_feature);
   return d;
 }
 

@@ -19,6 +19,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <vector>
 
 namespace isomatch {
 
@@ -298,16 +299,62 @@ Bipartite_matching bipartite_matching_dissimilarity(const Descriptor_matrix& a,
 // =============================================================================================
 
 
-Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd) {
+namespace {
+
+/// Means of the nondecreasing values `sorted[0..n)` over `levels` equal shares of them: share l
+/// covers [l n, (l + 1) n) and value j covers [j levels, (j + 1) levels) in units of 1 / levels
+/// of a value, so every weight is an exact ratio of integers (and 1 when levels = n: the values
+/// themselves, bit for bit).
+void share_means(const double* sorted, std::size_t n, std::size_t levels, double* out) {
+  std::size_t j = 0;
+  for (std::size_t l = 0; l < levels; ++l) {
+    const std::size_t begin = l * n, end = (l + 1) * n;
+    double mean = 0;
+    for (; j < n && j * levels < end; ++j) {
+      const std::size_t overlap = std::min((j + 1) * levels, end) - std::max(j * levels, begin);
+      mean += sorted[j] * (static_cast<double>(overlap) / static_cast<double>(n));
+    }
+    // A value straddling this share and the next is counted again in the next one.
+    if (j > 0 && j * levels > end) --j;
+    out[l] = mean;
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd, std::size_t levels) {
   if (pssd.size() == 0) throw Parameter_error("sorted_pssd_feature: empty descriptor set");
   if (!pssd.allFinite()) throw Parameter_error("sorted_pssd_feature: a descriptor has a NaN or infinite entry");
-  const Eigen::Index r = pssd.rows();
-  Eigen::VectorXd feature(pssd.size());
+  const auto rows = static_cast<std::size_t>(pssd.rows());
+  if (levels < 1 || levels > rows)
+    throw Parameter_error("sorted_pssd_feature: " + std::to_string(levels) + " levels for " + std::to_string(rows) +
+                          " descriptors (expected 1 to " + std::to_string(rows) + ")");
+  const auto width = static_cast<Eigen::Index>(levels);
+  Eigen::VectorXd feature(width * pssd.cols());
+  std::vector<double> column(rows);
   for (Eigen::Index c = 0; c < pssd.cols(); ++c) {
-    feature.segment(c * r, r) = pssd.col(c);
-    std::sort(feature.data() + c * r, feature.data() + (c + 1) * r);
+    Eigen::Map<Eigen::VectorXd>(column.data(), pssd.rows()) = pssd.col(c);
+    std::sort(column.begin(), column.end());
+    share_means(column.data(), rows, levels, feature.data() + c * width);
   }
   return feature;
+}
+
+Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd) {
+  return sorted_pssd_feature(pssd, static_cast<std::size_t>(pssd.rows()));
+}
+
+Eigen::VectorXd coarser_sorted_pssd_feature(const Eigen::VectorXd& feature, std::size_t levels,
+                                            std::size_t fewer_levels) {
+  const auto size = static_cast<std::size_t>(feature.size());
+  if (levels == 0 || size == 0 || size % levels != 0 || fewer_levels < 1 || fewer_levels > levels)
+    throw Parameter_error("coarser_sorted_pssd_feature: a feature of " + std::to_string(size) + " values at " +
+                          std::to_string(levels) + " levels cannot be brought to " + std::to_string(fewer_levels));
+  const std::size_t components = size / levels;
+  Eigen::VectorXd coarser(static_cast<Eigen::Index>(components * fewer_levels));
+  for (std::size_t c = 0; c < components; ++c)
+    share_means(feature.data() + c * levels, levels, fewer_levels, coarser.data() + c * fewer_levels);
+  return coarser;
 }
 
 double sorted_pssd_dissimilarity(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {

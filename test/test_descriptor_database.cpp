@@ -77,6 +77,8 @@ Shape_descriptor truncated(const Shape_descriptor& d, std::size_t r, const std::
   t.pssd = d.pssd.topRows(rows);
   t.reference_geodesics = d.reference_geodesics.topLeftCorner(rows, rows);
   t.fiedler = fiedler_feature(t.pssd, t.reference_geodesics);
+  // The distributions over all of Q at r levels (from the finer levels, as dissimilarity() does).
+  t.sorted_feature = coarser_sorted_pssd_feature(d.sorted_feature, d.number_of_references(), r);
   return t;
 }
 
@@ -158,6 +160,15 @@ BOOST_AUTO_TEST_CASE(open_and_create_refuse_folders_that_are_not_databases) {
   fs::create_directories(folder / "old_isod");
   write_bytes(folder / "old_isod/isomatch_database.txt", "format 1\nisod_format 0\n" + parameters_line);
   BOOST_CHECK_THROW(Descriptor_database::open(folder / "old_isod"), Input_error);
+  // A database of .isod files without the sorted feature (versions 2 and 3) says what to do.
+  fs::create_directories(folder / "version_2");
+  write_bytes(folder / "version_2/isomatch_database.txt", "format 1\nisod_format 2\n" + parameters_line);
+  try {
+    Descriptor_database::open(folder / "version_2");
+    BOOST_ERROR("a database of version 2 files was opened");
+  } catch (const Input_error& e) {
+    BOOST_TEST(std::string(e.what()).find("index the meshes again into a new folder") != std::string::npos);
+  }
   fs::create_directories(folder / "incomplete");
   write_bytes(folder / "incomplete/isomatch_database.txt", "format 1\nisod_format 1\n");
   BOOST_CHECK_THROW(Descriptor_database::open(folder / "incomplete"), Input_error);
@@ -228,12 +239,12 @@ BOOST_AUTO_TEST_CASE(a_compact_database_writes_compact_files_and_matches_as_a_fu
   const Descriptor_database compact = Descriptor_database::create(folder / "compact", p, Isod_version::compact);
   BOOST_TEST((compact.isod_version() == Isod_version::compact));
   const std::string manifest = read_bytes((fs::path(compact.folder()) / Descriptor_database::manifest_name).string());
-  BOOST_TEST(manifest.find("\nisod_format 3\n") != std::string::npos);
+  BOOST_TEST(manifest.find("\nisod_format 5\n") != std::string::npos);
   BOOST_TEST((Descriptor_database::open(compact.folder()).isod_version() == Isod_version::compact));
   for (const Shape_descriptor& d : shapes()) {
     full.add(d);
     compact.add(d);
-    BOOST_TEST(read_isod_version(compact.path(d.name)) == 3u);
+    BOOST_TEST(read_isod_version(compact.path(d.name)) == 5u);
     BOOST_TEST(fs::file_size(compact.path(d.name)) < fs::file_size(full.path(d.name)));
   }
   // BGM and ShapeDNA read the same values from both layouts: the same matrices, bit for bit.
@@ -483,6 +494,8 @@ BOOST_AUTO_TEST_CASE(different_numbers_of_reference_points) {
              bipartite_matching_dissimilarity(sphere_12.pssd, torus_12.pssd).dissimilarity * scale);
   BOOST_TEST(dissimilarity(d[0], torus_12, Matching_method::fiedler) ==
              fiedler_dissimilarity(sphere_12.fiedler, torus_12.fiedler) * scale);
+  BOOST_TEST(dissimilarity(d[0], torus_12, Matching_method::sorted) ==
+             sorted_pssd_dissimilarity(sphere_12.sorted_feature, torus_12.sorted_feature) * scale);
   const Bipartite_matching m = bipartite_matching_dissimilarity(d[0], torus_12);
   BOOST_TEST(m.correspondence.size() == small);
 

@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE descriptors
 #include <boost/test/unit_test.hpp>
 
+#include <isomatch/descriptor_database.h>
 #include <isomatch/descriptors.h>
 #include <isomatch/internal/l1_kernels.h>
 #include <isomatch/internal/mesh_topology.h>
@@ -131,6 +132,10 @@ void require_matching_content(const Shape_descriptor& a, const Shape_descriptor&
     for (int c = 0; c < 3; ++c) BOOST_TEST(b.samples[i][c] == static_cast<double>(static_cast<float>(a.samples[i][c])));
   require_same_counts_spectrum_and_order(a, b);
   BOOST_TEST(b.fiedler.fiedler_vector.size() == 0);
+  BOOST_REQUIRE(b.sorted_feature.size() == a.sorted_feature.size());
+  for (Eigen::Index i = 0; i < a.sorted_feature.size(); ++i)
+    BOOST_TEST(std::nearbyint(a.sorted_feature(i) / internal::descriptor_quantum) * internal::descriptor_quantum ==
+               b.sorted_feature(i));
   for (Eigen::Index k = 0; k < r; ++k)
     BOOST_TEST((b.fiedler.feature.segment(k * b.pssd.cols(), b.pssd.cols()).transpose() ==
                 b.pssd.row(static_cast<Eigen::Index>(b.fiedler.order[static_cast<std::size_t>(k)]))));
@@ -553,6 +558,13 @@ BOOST_AUTO_TEST_CASE(pssd_entries_of_a_synthetic_shape) {
   // Fewer reference points than samples: the first rows.
   const Descriptor_matrix ten = point_statistical_descriptors(shape.analysis.graph, shape.analysis.samples, 10, bins);
   BOOST_TEST((ten == shape.descriptor.pssd.topRows(10)));
+  // The sorted feature describes every sample of Q, at r levels.
+  const std::size_t r = shape.descriptor.number_of_references();
+  const Descriptor_matrix every = point_statistical_descriptors(shape.analysis.graph, shape.analysis.samples,
+                                                                shape.analysis.samples.number_of_samples(), bins);
+  BOOST_REQUIRE(static_cast<std::size_t>(every.rows()) > r);  // the test means something only with |Q| > r
+  BOOST_TEST((every.topRows(static_cast<Eigen::Index>(r)) == shape.descriptor.pssd));
+  BOOST_TEST((shape.descriptor.sorted_feature == sorted_pssd_feature(every, r)));
 }
 
 BOOST_AUTO_TEST_CASE(pssd_of_a_flat_rectangle) {
@@ -733,7 +745,8 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   const std::size_t s = d.samples.size(), k = d.eigenvalues.size();
   const std::size_t parameters_size = 4 + 1 + 1 + 8 + 8 + 1 + 4 + 8 + 8 + 1 + 8 + 8 + 4 + 8 + 1 + 8 + 4;
   const std::size_t expected_size = 4 + 4 + 4 + d.name.size() + parameters_size + 16 + 8 * r * c + 8 * r * r + 24 +
-                                    24 * s + 16 + 8 + 8 * k + 8 * r + 16 + 8 + 8 * (r > 1 ? r : 0) + 8 * r * c + 4;
+                                    24 * s + 16 + 8 + 8 * k + 8 * r + 16 + 8 + 8 * (r > 1 ? r : 0) + 8 * r * c +
+                                    8 * r * c + 4;
   BOOST_TEST(bytes.size() == expected_size);
   BOOST_TEST(bytes.substr(0, 4) == "ISOD");
   BOOST_TEST(static_cast<unsigned char>(bytes[4]) == static_cast<unsigned>(Isod_version::full));
@@ -748,6 +761,11 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   const std::uint64_t bits = read_u64(bytes, counts + 16);
   std::memcpy(&first_entry, &bits, 8);
   BOOST_TEST(first_entry == d.pssd(0, 0));
+  // The sorted feature, last before the checksum.
+  double first_sorted;
+  const std::uint64_t sorted_bits = read_u64(bytes, bytes.size() - 4 - 8 * r * c);
+  std::memcpy(&first_sorted, &sorted_bits, 8);
+  BOOST_TEST(first_sorted == d.sorted_feature(0));
   boost::crc_32_type crc;
   crc.process_bytes(bytes.data(), bytes.size() - 4);
   std::uint32_t stored = 0;
@@ -759,23 +777,57 @@ BOOST_AUTO_TEST_CASE(isod_round_trip_and_layout) {
   BOOST_TEST(check.checksum() == 0xCBF43926u);
 }
 
-BOOST_AUTO_TEST_CASE(version_1_files_are_still_read) {
-  // Version 1 had the parameter fields up to number_of_reference_points: the same bytes without
-  // the last three fields (distance u8, diffusion_time f64, distance_eigenfunctions i32) read
-  // as the same descriptor, those parameters at their defaults (what version 1 computed).
+/// `d` as a file of version 3 or older read it: everything but the sorted feature, which those
+/// versions did not store.
+Shape_descriptor without_sorted_feature(Shape_descriptor d) {
+  d.sorted_feature.resize(0);
+  return d;
+}
+
+BOOST_AUTO_TEST_CASE(files_of_versions_1_to_3_are_still_read) {
+  // Version 2 is version 4 without the sorted feature, version 3 is version 5 without it.
   Temporary_folder folder("descriptors");
   const Shape_descriptor& d = synthetic_shape().descriptor;
-  write_descriptor(folder.file("v2.isod"), d);
-  std::string bytes = read_bytes(folder.file("v2.isod"));
+  const std::size_t feature_bytes = 8 * static_cast<std::size_t>(d.sorted_feature.size());
+  write_descriptor(folder.file("v4.isod"), d);
+  std::string bytes = read_bytes(folder.file("v4.isod"));
+  bytes.erase(bytes.size() - 4 - feature_bytes, feature_bytes);
+  bytes[4] = 2;
+  write_bytes(folder.file("v2.isod"), with_valid_checksum(bytes));
+  const Shape_descriptor v2 = read_descriptor(folder.file("v2.isod"));
+  require_identical(without_sorted_feature(d), v2);
+  write_descriptor(folder.file("v5.isod"), d, Isod_version::compact);
+  std::string compact = read_bytes(folder.file("v5.isod"));
+  compact.erase(compact.size() - 4 - feature_bytes / 8 * 3, feature_bytes / 8 * 3);
+  compact[4] = 3;
+  write_bytes(folder.file("v3.isod"), with_valid_checksum(compact));
+  require_matching_content(without_sorted_feature(d), read_descriptor(folder.file("v3.isod")));
+  // Such a descriptor cannot be written again (its sorted feature would be missing), and the
+  // sorted method compares it by the sorted PSSDs of its reference points.
+  BOOST_CHECK_THROW(write_descriptor(folder.file("again.isod"), v2), Parameter_error);
+  BOOST_TEST(!fs::exists(folder.file("again.isod")));
+  Shape_descriptor other = d;
+  other.pssd = 0.5 * d.pssd;
+  BOOST_TEST(dissimilarity(v2, other, Matching_method::sorted) ==
+             sorted_pssd_dissimilarity(sorted_pssd_feature(d.pssd), other.sorted_feature));
+  // A version 4 file cut to version 2's size is damaged, not old.
+  bytes[4] = 4;
+  write_bytes(folder.file("short.isod"), with_valid_checksum(bytes));
+  expect_read_error(folder.file("short.isod"), "truncated");
+
+  // Version 1 had the parameter fields up to number_of_reference_points: version 2's bytes
+  // without the last three fields (distance u8, diffusion_time f64, distance_eigenfunctions
+  // i32) read as the same descriptor, those parameters at their defaults (what version 1
+  // computed).
   const std::size_t new_fields = 12 + d.name.size() + 72;
   bytes.erase(new_fields, 1 + 8 + 4);
   bytes[4] = 1;
   write_bytes(folder.file("v1.isod"), with_valid_checksum(bytes));
-  require_identical(d, read_descriptor(folder.file("v1.isod")));
+  require_identical(without_sorted_feature(d), read_descriptor(folder.file("v1.isod")));
   // A version 2 file cut the same way is damaged, not old.
   bytes[4] = 2;
-  write_bytes(folder.file("short.isod"), with_valid_checksum(bytes));
-  BOOST_CHECK_THROW(read_descriptor(folder.file("short.isod")), Input_error);
+  write_bytes(folder.file("short2.isod"), with_valid_checksum(bytes));
+  BOOST_CHECK_THROW(read_descriptor(folder.file("short2.isod")), Input_error);
 }
 
 BOOST_AUTO_TEST_CASE(isod_round_trip_with_one_and_two_reference_points) {
@@ -809,14 +861,15 @@ BOOST_AUTO_TEST_CASE(compact_isod_files_are_small_and_keep_what_matching_reads) 
   const std::string path = folder.file("synthetic.isod");
   write_descriptor(path, d, Isod_version::compact);
   const std::string bytes = read_bytes(path);
-  BOOST_TEST(static_cast<unsigned char>(bytes[4]) == 3);
-  BOOST_TEST(read_isod_version(path) == 3u);
+  BOOST_TEST(static_cast<unsigned char>(bytes[4]) == 5);
+  BOOST_TEST(read_isod_version(path) == 5u);
   const std::size_t r = d.number_of_references(), bins = static_cast<std::size_t>(d.parameters.histogram_bins);
   const std::size_t k = d.eigenvalues.size(), pairs = r * (r - 1) / 2;
   // The size of doc/isod_format.md, compact layout (histograms stored as counts).
   const std::size_t header = 4 + 4 + 4 + d.name.size() + 85;
   const std::size_t expected_size =
-      header + 8 + 1 + r * (2 + 2 * bins + 6) + 3 * ((pairs + 1) / 2) + 12 + 12 * r + 16 + 4 + 8 * k + 2 * r + 16 + 4;
+      header + 8 + 1 + r * (2 + 2 * bins + 6) + 3 * ((pairs + 1) / 2) + 12 + 12 * r + 16 + 4 + 8 * k + 2 * r + 16 +
+      3 * r * (bins + 4) + 4;
   BOOST_TEST(bytes.size() == expected_size);
   write_descriptor(folder.file("full.isod"), d);
   BOOST_TEST_MESSAGE("compact: " << bytes.size() << " bytes for r = " << r << ", full: "
@@ -835,6 +888,7 @@ BOOST_AUTO_TEST_CASE(compact_isod_files_are_small_and_keep_what_matching_reads) 
   BOOST_TEST((again.reference_geodesics == back.reference_geodesics));
   BOOST_TEST((again.samples == back.samples));
   BOOST_TEST((again.fiedler.feature == back.fiedler.feature));
+  BOOST_TEST((again.sorted_feature == back.sorted_feature));
   BOOST_TEST(back.number_of_samples == d.samples.size());
   BOOST_TEST(read_bytes(folder.file("again.isod")) == bytes);  // the sample count is kept
   BOOST_CHECK_THROW(write_descriptor(folder.file("full_again.isod"), back), Parameter_error);
@@ -864,6 +918,12 @@ BOOST_AUTO_TEST_CASE(compact_isod_files_are_small_and_keep_what_matching_reads) 
   refs[header + 1] = 0;
   write_bytes(folder.file("refs.isod"), with_valid_checksum(refs));
   expect_read_error(folder.file("refs.isod"), "descriptor size does not match its parameters");
+  std::string unsorted = bytes;  // the sorted feature's first value above its second
+  const std::size_t feature_offset = bytes.size() - 4 - 3 * r * (bins + 4);
+  unsorted[feature_offset] = unsorted[feature_offset + 1] = unsorted[feature_offset + 2] = static_cast<char>(0xFF);
+  unsorted[feature_offset + 2] = 0x0F;  // 2^20 - 1: just under 1
+  write_bytes(folder.file("unsorted.isod"), with_valid_checksum(unsorted));
+  expect_read_error(folder.file("unsorted.isod"), "the sorted feature is not sorted");
   write_bytes(folder.file("cut.isod"), with_valid_checksum(bytes.substr(0, bytes.size() - 4 - 20)));
   expect_read_error(folder.file("cut.isod"), "truncated");
   BOOST_CHECK_THROW(write_descriptor(path, d, static_cast<Isod_version>(1)), Parameter_error);
@@ -886,12 +946,12 @@ BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
   expect_read_error(folder.file("flipped.isod"), "checksum mismatch");
   // The version is checked before the checksum: an old reader names the version, not damage.
   std::string version = bytes;
-  version[4] = 4;
+  version[4] = 6;
   write_bytes(folder.file("version.isod"), version);
-  expect_read_error(folder.file("version.isod"), "descriptor format version 4, this isomatch reads versions 1 to 3");
+  expect_read_error(folder.file("version.isod"), "descriptor format version 6, this isomatch reads versions 1 to 5");
   version[4] = 0;
   write_bytes(folder.file("version0.isod"), version);
-  expect_read_error(folder.file("version0.isod"), "descriptor format version 0, this isomatch reads versions 1 to 3");
+  expect_read_error(folder.file("version0.isod"), "descriptor format version 0, this isomatch reads versions 1 to 5");
   write_bytes(folder.file("text.isod"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expect_read_error(folder.file("text.isod"), "not an isomatch descriptor file");
   write_bytes(folder.file("magic_only.isod"), "ISOD");
@@ -923,6 +983,15 @@ BOOST_AUTO_TEST_CASE(damaged_isod_files_are_rejected) {
   write_u64(entry, counts + 16, 0x3FF0000000000000ull);  // 1.0
   write_bytes(folder.file("feature.isod"), with_valid_checksum(entry));
   expect_read_error(folder.file("feature.isod"), "the Fiedler feature does not match the descriptors");
+  const std::size_t sorted_offset = bytes.size() - 4 - 8 * static_cast<std::size_t>(d.sorted_feature.size());
+  std::string above = bytes;  // a sorted feature value above 1
+  write_u64(above, sorted_offset, 0x4000000000000000ull);  // 2.0
+  write_bytes(folder.file("above.isod"), with_valid_checksum(above));
+  expect_read_error(folder.file("above.isod"), "a sorted feature value outside [0, 1] at byte " + std::to_string(sorted_offset + 8));
+  std::string unsorted = bytes;  // its first value above its second
+  write_u64(unsorted, sorted_offset, 0x3FF0000000000000ull);  // 1.0
+  write_bytes(folder.file("unsorted.isod"), with_valid_checksum(unsorted));
+  expect_read_error(folder.file("unsorted.isod"), "the sorted feature is not sorted");
 }
 
 BOOST_AUTO_TEST_CASE(isod_writing_is_atomic) {

@@ -210,6 +210,7 @@ Shape_descriptor two_point_descriptor() {
   d.fiedler.fiedler_vector << -std::sqrt(0.5), std::sqrt(0.5);
   d.fiedler.algebraic_connectivity = 0.7;
   d.fiedler.fiedler_gap = std::numeric_limits<double>::infinity();
+  d.sorted_feature = sorted_pssd_feature(d.pssd);  // |Q| = r: every sample is a reference point
   return d;
 }
 

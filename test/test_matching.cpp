@@ -888,6 +888,70 @@ BOOST_AUTO_TEST_CASE(sorted_pssd_feature_by_hand_and_order_free) {
   BOOST_CHECK_THROW(sorted_pssd_feature(pssd), Parameter_error);
 }
 
+BOOST_AUTO_TEST_CASE(sorted_pssd_feature_at_fewer_levels_by_hand) {
+  Descriptor_matrix pssd(4, 2);
+  pssd << 0.4, 1.0, 0.1, 0.0, 0.3, 0.5, 0.2, 0.5;
+  // Two levels of four rows: the means of the two lower and the two upper values.
+  Eigen::VectorXd two(4);
+  two << 0.15, 0.35, 0.25, 0.75;
+  BOOST_TEST(((sorted_pssd_feature(pssd, 2) - two).cwiseAbs().maxCoeff() < 1e-15));
+  // Three levels of four rows: level l is rows [4l/3, 4(l+1)/3), so each level takes 3/4 of one
+  // value and 1/4 of its neighbour, or half of two.
+  Eigen::VectorXd three(6);
+  three << 0.75 * 0.1 + 0.25 * 0.2, 0.5 * 0.2 + 0.5 * 0.3, 0.25 * 0.3 + 0.75 * 0.4,  //
+      0.0 + 0.25 * 0.5, 0.5 * 0.5 + 0.5 * 0.5, 0.25 * 0.5 + 0.75 * 1.0;
+  BOOST_TEST(((sorted_pssd_feature(pssd, 3) - three).cwiseAbs().maxCoeff() < 1e-15));
+  // One level: the column means.
+  Eigen::VectorXd one(2);
+  one << 0.25, 0.5;
+  BOOST_TEST(((sorted_pssd_feature(pssd, 1) - one).cwiseAbs().maxCoeff() < 1e-15));
+  // As many levels as rows: the columns sorted, bit for bit.
+  BOOST_TEST((sorted_pssd_feature(pssd, 4) == sorted_pssd_feature(pssd)));
+  BOOST_CHECK_THROW(sorted_pssd_feature(pssd, 0), Parameter_error);
+  BOOST_CHECK_THROW(sorted_pssd_feature(pssd, 5), Parameter_error);
+  // Coarsening a feature of every row gives the feature at fewer levels.
+  BOOST_TEST((coarser_sorted_pssd_feature(sorted_pssd_feature(pssd), 4, 3) == sorted_pssd_feature(pssd, 3)));
+  BOOST_TEST((coarser_sorted_pssd_feature(three, 3, 3) == three));
+  BOOST_CHECK_THROW(coarser_sorted_pssd_feature(three, 4, 2), Parameter_error);  // 6 values are not components of 4
+  BOOST_CHECK_THROW(coarser_sorted_pssd_feature(three, 3, 4), Parameter_error);
+  BOOST_CHECK_THROW(coarser_sorted_pssd_feature(three, 3, 0), Parameter_error);
+}
+
+BOOST_AUTO_TEST_CASE(sorted_features_of_many_samples_estimate_the_earth_movers_distance) {
+  // n samples at r levels: the L1 distance of the features is at most r times the 1-D earth
+  // mover's distance of the two empirical distributions, (r / n) times the L1 distance of all
+  // values sorted, and equals it when one distribution lies wholly above the other; the feature
+  // does not depend on the order of the rows, and coarsening 60 levels to 20 gives the feature
+  // at 20 levels.
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::Index n = 240;
+  const std::size_t r = 20;
+  for (int trial = 0; trial < 10; ++trial) {
+    Descriptor_matrix a(n, 3), b(n, 3);
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      a.data()[i] = unit(random);
+      b.data()[i] = unit(random) * unit(random);
+    }
+    const double earth_mover = sorted_pssd_dissimilarity(sorted_pssd_feature(a), sorted_pssd_feature(b)) *
+                               static_cast<double>(r) / static_cast<double>(n);
+    const double levels = sorted_pssd_dissimilarity(sorted_pssd_feature(a, r), sorted_pssd_feature(b, r));
+    BOOST_TEST(levels <= earth_mover * (1 + 1e-12));
+    BOOST_TEST(levels > 0.5 * earth_mover);
+    const Descriptor_matrix above = (a.array() + 1.0).matrix();
+    BOOST_TEST(std::abs(sorted_pssd_dissimilarity(sorted_pssd_feature(above, r), sorted_pssd_feature(a, r)) -
+                        static_cast<double>(r) * 3.0) < 1e-9);
+    Descriptor_matrix shuffled = a;
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), random);
+    for (Eigen::Index i = 0; i < n; ++i) shuffled.row(i) = a.row(order[static_cast<std::size_t>(i)]);
+    BOOST_TEST((sorted_pssd_feature(shuffled, r) == sorted_pssd_feature(a, r)));
+    const Eigen::VectorXd coarse = coarser_sorted_pssd_feature(sorted_pssd_feature(a, 3 * r), 3 * r, r);
+    BOOST_TEST(((coarse - sorted_pssd_feature(a, r)).cwiseAbs().maxCoeff() < 1e-15));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(sorted_pssd_dissimilarity_is_a_lower_bound_of_bgm_exact_in_one_dimension) {
   // One permutation for all components (BGM) costs at least one per component (sorted); with a
   // single component both are the optimal 1-D matching. BGM rounds entries to 2^-20, so the

@@ -338,9 +338,9 @@ BOOST_AUTO_TEST_CASE(a_compact_database_ranks_as_the_full_one) {
   for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"})
     inputs += " " + quoted(w.mesh(name));
   BOOST_TEST_REQUIRE(w.run("index" + inputs + " -o " + quoted(db) + small_options + " --compact --jobs 2").code == 0);
-  BOOST_TEST(read_bytes(db + "/isomatch_database.txt").find("\nisod_format 3\n") != std::string::npos);
+  BOOST_TEST(read_bytes(db + "/isomatch_database.txt").find("\nisod_format 5\n") != std::string::npos);
   for (const char* name : {"sphere", "ellipsoid", "torus", "flat_strip", "rolled_strip"}) {
-    BOOST_TEST(read_isod_version(db + "/" + name + ".isod") == 3u);
+    BOOST_TEST(read_isod_version(db + "/" + name + ".isod") == 5u);
     BOOST_TEST(fs::file_size(db + "/" + name + ".isod") < fs::file_size(full + "/" + name + ".isod"));
   }
   // describe --compact writes the file index --compact writes.
@@ -360,7 +360,7 @@ BOOST_AUTO_TEST_CASE(a_compact_database_ranks_as_the_full_one) {
   const Result mixed = w.run("index " + quoted(w.mesh("sphere")) + " -o " + quoted(db) + small_options);
   BOOST_TEST(mixed.code != 0);
   BOOST_TEST(mixed.err.find("compact") != std::string::npos);
-  BOOST_TEST(read_isod_version(db + "/sphere.isod") == 3u);
+  BOOST_TEST(read_isod_version(db + "/sphere.isod") == 5u);
 }
 
 BOOST_AUTO_TEST_CASE(match_json_and_correspondence) {

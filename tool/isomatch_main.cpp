@@ -27,7 +27,7 @@ const Command commands[] = {
      "geodesic distances from mesh vertex V"},
     {"describe", isomatch::tool::run_describe,
      "describe MESH -o FILE.isod [--compact] [--strict] [descriptor options] [--json]: extract the shape descriptor; --compact writes the compact .isod layout (what "
-     "matching reads, about 14 kB instead of 130 kB at r = 100; doc/isod_format.md)"},
+     "matching reads, about 21 kB instead of 149 kB at r = 100; doc/isod_format.md)"},
     {"export", isomatch::tool::run_export,
      "export MESH -o OUT.ply [--colour voronoi|eigenfunction|critical] [descriptor options]: PLY of every stage for "
      "MeshLab/ParaView, samples in OUT_samples.ply"},

@@ -38,10 +38,10 @@ namespace isomatch {
 /// \code
 /// # isomatch descriptor database ...
 /// format 1
-/// isod_format 2
+/// isod_format 4
 /// parameters number_of_eigenfunctions=5 lumped_mass=0 ... number_of_reference_points=100
 /// \endcode
-/// `isod_format` is the Isod_version of every `.isod` file of the database: 2 (full) or 3
+/// `isod_format` is the Isod_version of every `.isod` file of the database: 4 (full) or 5
 /// (compact, for large collections). Other files in the folder are ignored. Every file is written atomically
 /// (internal::write_file_atomically), so an interrupted run leaves complete descriptors only,
 /// and a later run can resume (contains_up_to_date()).
@@ -252,7 +252,9 @@ double weyl_spectrum_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b
 /// r = min(r_a, r_b): the first r reference points of the larger set, in sampling order. This is
 /// exactly the descriptor that r references would have given, because a PSSD depends on the
 /// whole of Q but not on r (Sect. 4.1), and the Fiedler order is recomputed on those r points.
-/// The result, a sum over r pairs (BGM) or r blocks (FV), is then multiplied by
+/// Sorted features, the distributions over all of Q at r_a and r_b levels, are compared at
+/// min(r_a, r_b) levels (coarser_sorted_pssd_feature()). The result, a sum over r pairs (BGM), r
+/// blocks (FV) or r levels (sorted), is then multiplied by
 /// max(r_a, r_b) / min(r_a, r_b), the mean cost of a pair times the larger r, so that it is on
 /// the scale of the comparisons between full-sized shapes; without this a shape with few
 /// references would look close to every other. With r_a = r_b (the usual case) nothing of this
@@ -291,7 +293,8 @@ double combined_dissimilarity(double bipartite, std::size_t references, double s
 ///    (dissimilarity_matrix() and rank_database() scan single-precision copies instead; the
 ///    values differ by about 1e-5 relative, see Feature_storage::float32).
 ///  - Matching_method::sorted: sorted_pssd_dissimilarity() of a.sorted_feature and
-///    b.sorted_feature (computed from the PSSDs when a descriptor lacks it);
+///    b.sorted_feature (a descriptor read from a `.isod` file of format version 3 or older has
+///    none: the sorted PSSDs of its r reference points stand in for it);
 ///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
 ///  - Matching_method::combined: combined_dissimilarity() of BGM and weyl_spectrum_distance().
 /// Different numbers of reference points: see above.

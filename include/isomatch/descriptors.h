@@ -75,8 +75,9 @@ struct Shape_descriptor {
   std::vector<double> eigenvalues;
   /// FV feature, computed once here (read from a compact `.isod` file: without its Fiedler vector)
   Fiedler_feature fiedler;
-  /// sorted_pssd_feature() of the PSSDs, the feature of Matching_method::sorted: computed here
-  /// and by read_descriptor() (derived from the PSSDs, so not stored in the file)
+  /// The feature of Matching_method::sorted: sorted_pssd_feature() of the PSSDs of every sample
+  /// of Q (not only of the reference points) at r levels, r x (B+4) values. Empty in a
+  /// descriptor read from a `.isod` file of format version 3 or older, which did not store it.
   Eigen::VectorXd sorted_feature;
   Stage_timings timings;                   ///< seconds per stage (not stored in `.isod` files)
 
@@ -182,14 +183,15 @@ Shape_descriptor describe_shape(const TriangleMesh& mesh, const NamedParameters&
 /// The two layouts write_descriptor() writes (doc/isod_format.md); the value is the `.isod`
 /// format version of the file.
 enum class Isod_version : std::uint32_t {
-  /// Everything describe_shape() returned, exactly (about 130 kB at r = 100, B = 20).
-  full = 2,
-  /// What matching reads, compactly (about 14 kB at r = 100, B = 20, k = 21): the PSSDs bit for
+  /// Everything describe_shape() returned, exactly (about 150 kB at r = 100, B = 20).
+  full = 4,
+  /// What matching reads, compactly (about 21 kB at r = 100, B = 20, k = 21): the PSSDs bit for
   /// bit except their last two columns, rounded to multiples of 2^-20 as BGM rounds them, the
-  /// reference distances to 12 bits, the reference points' positions in float32; not the other
-  /// samples' positions and not the Fiedler vector. BGM, FV and ShapeDNA read the same values
-  /// from it as from a full file, except for these two columns in FV.
-  compact = 3
+  /// sorted feature rounded likewise, the reference distances to 12 bits, the reference points'
+  /// positions in float32; not the other samples' positions and not the Fiedler vector. BGM, FV
+  /// and ShapeDNA read the same values from it as from a full file, except for these two columns
+  /// in FV.
+  compact = 5
 };
 
 /// "full" or "compact": the name of the layout in the CLI (`--compact`), JSON and Python.
@@ -218,8 +220,12 @@ std::uint32_t read_isod_version(const std::string& path);
 
 /// The newest `.isod` format version; read_descriptor() reads it and every older one.
 /// Version 2 added the parameters distance, diffusion_time and distance_eigenfunctions;
-/// version 3 is the compact layout of the same content (Isod_version::compact).
-constexpr std::uint32_t isod_format_version = 3;
+/// version 3 is the compact layout of the same content; versions 4 (Isod_version::full) and 5
+/// (Isod_version::compact) add the sorted feature of all samples (Shape_descriptor::sorted_feature).
+constexpr std::uint32_t isod_format_version = 5;
+
+/// The version of the compact layout before the sorted feature was stored.
+constexpr std::uint32_t isod_version_3_compact = 3;
 
 /// The parameter fields of a version 1 file: the first entries of the parameter list.
 constexpr std::size_t isod_version_1_parameters = 14;

@@ -247,18 +247,41 @@ double fiedler_dissimilarity(const Fiedler_feature& a, const Fiedler_feature& b)
 // Sorted PSSD columns (beyond the paper): an order-free alternative to the Fiedler order
 // ---------------------------------------------------------------------------------------------
 
-/// The PSSD columns, each sorted in increasing order and concatenated (column 0's r values,
-/// then column 1's, ...): the feature of Matching_method::sorted. Sorting a column is the optimal
-/// matching of that one component between two shapes (in 1-D the optimal assignment pairs the
-/// values in order), so no order of the reference points has to be found, and none can flip
-/// between poses as the Fiedler order does.
-/// @throws Parameter_error if the matrix is empty or has a NaN or infinite entry
+/// The distribution of each PSSD component over a set of samples, as its quantile function at
+/// `levels` equal-mass levels, the components concatenated (component 0's `levels` values, then
+/// component 1's, ...): the feature of Matching_method::sorted. Each column of `pssd` (one row
+/// per sample) is sorted, and level l holds the mean of the sorted values over the l-th of
+/// `levels` equal shares of the rows (a row straddling two shares counts in both with its
+/// fraction). With `levels` = the number of rows it is each column sorted: sorting a column is the
+/// optimal matching of that one component between two shapes (in 1-D the optimal assignment pairs
+/// the values in order), so no order of the reference points has to be found, and none can flip
+/// between poses as the Fiedler order does. With more rows than levels (the PSSDs of every sample
+/// of Q, r levels: what describe_shape() stores) the L1 distance of two features is r times the
+/// 1-D earth mover's distance of the two components' distributions at that resolution, estimated
+/// from all of Q instead of its first r samples.
+/// @param pssd one PSSD per row, at least `levels` rows
+/// @param levels quantile levels, in [1, pssd.rows()]
+/// @throws Parameter_error if the matrix is empty, has a NaN or infinite entry, or `levels` is
+///         out of range
+Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd, std::size_t levels);
+
+/// sorted_pssd_feature(pssd, pssd.rows()): every column sorted.
 Eigen::VectorXd sorted_pssd_feature(const Descriptor_matrix& pssd);
 
-/// L1 distance of two sorted_pssd_feature()s of the same size: the sum over the components of
-/// the optimal 1-D matching cost of that component, a lower bound of the L1 bipartite matching
-/// cost delta* of the same PSSDs (which must match every component with one permutation), and
-/// on its scale.
+/// The same quantile functions at fewer levels: `feature` (components of `levels` values each,
+/// each nondecreasing, as sorted_pssd_feature() returns them) averaged over `fewer_levels` equal
+/// shares, what comparing features of different resolutions needs.
+/// @throws Parameter_error if `feature` is not a whole number of components of `levels` values
+///         or `fewer_levels` is not in [1, levels]
+Eigen::VectorXd coarser_sorted_pssd_feature(const Eigen::VectorXd& feature, std::size_t levels,
+                                            std::size_t fewer_levels);
+
+/// L1 distance of two sorted_pssd_feature()s of the same size. Of features of r rows each sorted
+/// (one level a row): the sum over the components of the optimal 1-D matching cost of that
+/// component, a lower bound of the L1 bipartite matching cost delta* of the same PSSDs (which
+/// must match every component with one permutation). Of features at r levels from more rows (the
+/// stored ones): the same sum for the components' distributions over all samples, on delta*'s
+/// scale.
 /// @throws Parameter_error if the sizes differ
 double sorted_pssd_dissimilarity(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
 

@@ -198,6 +198,14 @@ def test_descriptor_bytes_and_dissimilarities_equal_the_library(meshes, tool, tm
     weyl = [np.asarray(d.eigenvalues)[1:] * d.area / (4 * np.pi * j) for d in (a, b)]
     expected = np.sqrt(isomatch.dissimilarity(a, b, method="bgm") / 12 * np.linalg.norm(weyl[0] - weyl[1]))
     assert isomatch.dissimilarity(a, b, method="combined") == pytest.approx(expected, rel=1e-12)
+    # sorted: the L1 distance of the components' distributions over all of Q (12 levels each),
+    # whose columns never decrease and whose rows are not the 12 reference points' values sorted
+    # (Q holds more samples than that).
+    assert a.sorted_feature.shape == (14, 12)
+    assert (np.diff(a.sorted_feature, axis=1) >= 0).all()
+    assert not np.array_equal(a.sorted_feature, np.sort(a.pssd.T, axis=1))
+    expected = np.abs(a.sorted_feature - b.sorted_feature).sum()
+    assert isomatch.dissimilarity(a, b, method="sorted") == pytest.approx(expected, rel=1e-12)
     pairs = isomatch.correspondence(a, b)
     assert sorted(pairs.tolist()) == list(range(12))
     # A descriptor written by the tool reads back into the same arrays.
