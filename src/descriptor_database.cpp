@@ -53,21 +53,21 @@ Fiedler_feature truncated_fiedler_feature(const Shape_descriptor& d, std::size_t
 }
 
 /// Matching_method::sorted of two shapes: their stored features (the distributions over all of Q
-/// at r levels; a descriptor from a file of format version 3 or older has none, and its r
-/// reference points' PSSDs sorted stand in for them), at min(r_a, r_b) levels when the two
-/// differ, on the scale of max(r_a, r_b) pairs.
+/// at r levels), at min(r_a, r_b) levels when the two differ, on the scale of max(r_a, r_b) pairs.
+/// A descriptor from a file of format version 3 or older has no stored feature: then both are
+/// compared as those versions did, by the sorted PSSDs of their first min(r_a, r_b) reference
+/// points, so that a pair is never measured half one way and half the other.
 double sorted_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
   const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
   const std::size_t r = std::min(ra, rb);
+  const bool stored = a.sorted_feature.size() == a.pssd.size() && b.sorted_feature.size() == b.pssd.size();
   // The stored feature when it has r levels (the usual case, no copy), else computed.
   Eigen::VectorXd computed_a, computed_b;
-  auto feature = [r](const Shape_descriptor& d, Eigen::VectorXd& computed) -> const Eigen::VectorXd& {
+  auto feature = [r, stored](const Shape_descriptor& d, Eigen::VectorXd& computed) -> const Eigen::VectorXd& {
+    if (!stored) return computed = sorted_pssd_feature(d.pssd.topRows(static_cast<Eigen::Index>(r)));
     const std::size_t levels = d.number_of_references();
-    if (d.sorted_feature.size() == d.pssd.size()) {
-      if (levels == r) return d.sorted_feature;
-      return computed = coarser_sorted_pssd_feature(d.sorted_feature, levels, r);
-    }
-    return computed = sorted_pssd_feature(d.pssd, r);
+    if (levels == r) return d.sorted_feature;
+    return computed = coarser_sorted_pssd_feature(d.sorted_feature, levels, r);
   };
   return sorted_pssd_dissimilarity(feature(a, computed_a), feature(b, computed_b)) * size_scale(ra, rb);
 }

@@ -803,13 +803,17 @@ BOOST_AUTO_TEST_CASE(files_of_versions_1_to_3_are_still_read) {
   write_bytes(folder.file("v3.isod"), with_valid_checksum(compact));
   require_matching_content(without_sorted_feature(d), read_descriptor(folder.file("v3.isod")));
   // Such a descriptor cannot be written again (its sorted feature would be missing), and the
-  // sorted method compares it by the sorted PSSDs of its reference points.
+  // sorted method compares a pair with it as version 3 did, by both shapes' reference points'
+  // PSSDs sorted, even when the other one has its feature.
   BOOST_CHECK_THROW(write_descriptor(folder.file("again.isod"), v2), Parameter_error);
   BOOST_TEST(!fs::exists(folder.file("again.isod")));
   Shape_descriptor other = d;
   other.pssd = 0.5 * d.pssd;
-  BOOST_TEST(dissimilarity(v2, other, Matching_method::sorted) ==
-             sorted_pssd_dissimilarity(sorted_pssd_feature(d.pssd), other.sorted_feature));
+  const double old_way = sorted_pssd_dissimilarity(sorted_pssd_feature(d.pssd), sorted_pssd_feature(other.pssd));
+  BOOST_TEST(dissimilarity(v2, other, Matching_method::sorted) == old_way);
+  BOOST_TEST(dissimilarity(other, v2, Matching_method::sorted) == old_way);
+  BOOST_TEST(dissimilarity(d, other, Matching_method::sorted) ==
+             sorted_pssd_dissimilarity(d.sorted_feature, other.sorted_feature));
   // A version 4 file cut to version 2's size is damaged, not old.
   bytes[4] = 4;
   write_bytes(folder.file("short.isod"), with_valid_checksum(bytes));

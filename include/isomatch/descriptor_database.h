@@ -294,7 +294,8 @@ double combined_dissimilarity(double bipartite, std::size_t references, double s
 ///    values differ by about 1e-5 relative, see Feature_storage::float32).
 ///  - Matching_method::sorted: sorted_pssd_dissimilarity() of a.sorted_feature and
 ///    b.sorted_feature (a descriptor read from a `.isod` file of format version 3 or older has
-///    none: the sorted PSSDs of its r reference points stand in for it);
+///    none: a pair with such a descriptor is compared by both shapes' reference points' PSSDs
+///    sorted, as those versions did);
 ///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
 ///  - Matching_method::combined: combined_dissimilarity() of BGM and weyl_spectrum_distance().
 /// Different numbers of reference points: see above.
