@@ -316,7 +316,9 @@ void share_means(const double* sorted, std::size_t n, std::size_t levels, double
     }
     // A value straddling this share and the next is counted again in the next one.
     if (j > 0 && j * levels > end) --j;
-    out[l] = mean;
+    // The means of consecutive shares of sorted values never decrease; their sums of rounded
+    // products can, by an ulp, where equal values meet other weights (readers check the order).
+    out[l] = l > 0 ? std::max(mean, out[l - 1]) : mean;
   }
 }
 

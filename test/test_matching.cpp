@@ -917,6 +917,32 @@ BOOST_AUTO_TEST_CASE(sorted_pssd_feature_at_fewer_levels_by_hand) {
   BOOST_CHECK_THROW(coarser_sorted_pssd_feature(three, 3, 0), Parameter_error);
 }
 
+BOOST_AUTO_TEST_CASE(sorted_pssd_features_never_decrease_within_a_component) {
+  // Ties at shares of other weights (0.3 + 0.3 + 0.3 + 0.1 against 0.1 + 0.3 + ...) round
+  // differently; the feature must still be nondecreasing, as read_descriptor() checks. Values
+  // from a few histogram-like fractions, so that ties are everywhere.
+  std::mt19937 random(11);
+  const double values[] = {0.0, 0.1, 0.025, 1.0 / 3.0, 0.7, 1.0 / 39.0};
+  std::uniform_int_distribution<int> pick(0, 5);
+  int checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Eigen::Index n = 2 + trial % 59;
+    Descriptor_matrix pssd(n, 2);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      pssd(i, 0) = values[pick(random)];
+      pssd(i, 1) = values[1 + trial % 5];  // one value repeated n times
+    }
+    for (std::size_t levels = 1; levels <= static_cast<std::size_t>(n); levels += 1 + static_cast<std::size_t>(trial % 7)) {
+      const Eigen::VectorXd f = sorted_pssd_feature(pssd, levels);
+      const auto width = static_cast<Eigen::Index>(levels);
+      for (Eigen::Index c = 0; c < 2; ++c)
+        for (Eigen::Index l = 1; l < width; ++l) BOOST_TEST_REQUIRE(f(c * width + l) >= f(c * width + l - 1));
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked > 1000);
+}
+
 BOOST_AUTO_TEST_CASE(sorted_features_of_many_samples_estimate_the_earth_movers_distance) {
   // n samples at r levels: the L1 distance of the features is at most r times the 1-D earth
   // mover's distance of the two empirical distributions, (r / n) times the L1 distance of all
