@@ -294,7 +294,8 @@ void our_rows(const Options& options, const std::vector<Shape_features>& f, std:
     for (const Shape_descriptor& d : descriptors) features.push_back(d.fiedler);
     out.push_back({"OurFV " + std::to_string(r), dissimilarity_matrix(descriptors, Matching_method::fiedler, options.jobs),
                    fiedler_scan_seconds(features)});
-    // Beyond the paper: the same PSSDs with each column sorted instead of the Fiedler order.
+    // Beyond the paper: each PSSD component's distribution over all of Q (the sorted feature)
+    // instead of the Fiedler order.
     add("OurSorted " + std::to_string(r), [&](std::size_t i, std::size_t j) {
       return dissimilarity(descriptors[i], descriptors[j], Matching_method::sorted);
     });
