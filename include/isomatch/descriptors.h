@@ -183,7 +183,7 @@ Shape_descriptor describe_shape(const TriangleMesh& mesh, const NamedParameters&
 /// The two layouts write_descriptor() writes (doc/isod_format.md); the value is the `.isod`
 /// format version of the file.
 enum class Isod_version : std::uint32_t {
-  /// Everything describe_shape() returned, exactly (about 150 kB at r = 100, B = 20).
+  /// Everything describe_shape() returned, exactly (about 149 kB at r = 100, B = 20).
   full = 4,
   /// What matching reads, compactly (about 21 kB at r = 100, B = 20, k = 21): the PSSDs bit for
   /// bit except their last two columns, rounded to multiples of 2^-20 as BGM rounds them, the
