@@ -157,11 +157,6 @@ Descriptor_parameters paper_parameters() {
 
 // Ours over each spectral distance a family asks for, from `cache_stem`.FAMILY.isod when it holds
 // one made with the same parameters, described and written there otherwise.
-/// Whether a cached descriptor is what describe_shape() makes today: one from a `.isod` file of
-/// version 3 or older lacks the sorted feature (and would be compared the old way), so it is
-/// made again.
-bool is_current(const Shape_descriptor& d) { return d.sorted_feature.size() == d.pssd.size(); }
-
 // `mesh` gives the mesh, read only when a descriptor must be made.
 void add_spectral_descriptors(Shape_features& f, const std::string& name, const std::function<const Mesh&()>& mesh,
                               const std::set<std::string>& families, const std::string& cache_stem) {
@@ -173,7 +168,9 @@ void add_spectral_descriptors(Shape_features& f, const std::string& name, const 
     if (!path.empty() && fs::exists(path)) {
       try {
         Shape_descriptor cached = read_descriptor(path);
-        if (cached.parameters == p && is_current(cached)) {
+        // One from a `.isod` file of version 3 or older lacks the sorted feature (and would be
+        // compared the old way): it is made again.
+        if (cached.parameters == p && cached.has_sorted_feature()) {
           f.spectral_descriptors[family] = std::move(cached);
           continue;
         }
@@ -204,7 +201,7 @@ Shape_features shape_features(const std::string& name, const std::string& mesh_p
   if (!cache_stem.empty() && fs::exists(cache_stem + ".isod")) {
     try {
       Shape_descriptor cached = read_descriptor(cache_stem + ".isod");
-      if (cached.parameters == parameters && is_current(cached) &&
+      if (cached.parameters == parameters && cached.has_sorted_feature() &&
           (rows.empty() || read_features(cache_stem + ".features", f)) &&
           has_rows(f, rows) && has_spectral_descriptors(cache_stem, families)) {
         f.descriptor = std::move(cached);

@@ -47,15 +47,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!isomatch::fuzz::reader_accepts("read_descriptor", [&] { descriptor = isomatch::read_descriptor(path); }))
     return 0;
   const std::uint32_t version = isomatch::read_isod_version(path);
-  const bool compact = version == static_cast<std::uint32_t>(isomatch::Isod_version::compact) ||
-                       version == isomatch::isod_version_3_compact;
-  const isomatch::Isod_version layout = compact ? isomatch::Isod_version::compact : isomatch::Isod_version::full;
+  const isomatch::Isod_version layout = isomatch::isod_layout(version);
   const std::string first = isomatch::fuzz::input_path("_first.isod"), second = isomatch::fuzz::input_path("_second.isod");
   const bool written = isomatch::fuzz::reader_accepts("write_descriptor", [&] {
     isomatch::write_descriptor(first, descriptor, layout);
   });
   if (version < static_cast<std::uint32_t>(isomatch::Isod_version::full)) {
-    ISOMATCH_FUZZ_CHECK(descriptor.sorted_feature.size() == 0, "a descriptor of version 1 to 3 has a sorted feature");
+    ISOMATCH_FUZZ_CHECK(!descriptor.has_sorted_feature(), "a descriptor of version 1 to 3 has a sorted feature");
     ISOMATCH_FUZZ_CHECK(!written, "a descriptor without its sorted feature was written");
   } else {
     ISOMATCH_FUZZ_CHECK(written, "a descriptor read from a file can be written");

@@ -60,7 +60,7 @@ Fiedler_feature truncated_fiedler_feature(const Shape_descriptor& d, std::size_t
 double sorted_dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b) {
   const std::size_t ra = a.number_of_references(), rb = b.number_of_references();
   const std::size_t r = std::min(ra, rb);
-  const bool stored = a.sorted_feature.size() == a.pssd.size() && b.sorted_feature.size() == b.pssd.size();
+  const bool stored = a.has_sorted_feature() && b.has_sorted_feature();
   // The stored feature when it has r levels (the usual case, no copy), else computed.
   Eigen::VectorXd computed_a, computed_b;
   auto feature = [r, stored](const Shape_descriptor& d, Eigen::VectorXd& computed) -> const Eigen::VectorXd& {

@@ -519,6 +519,12 @@ void write_full_layout(Byte_writer& w, const Shape_descriptor& d) {
   w.f64s(d.sorted_feature.data(), static_cast<std::size_t>(d.sorted_feature.size()));
 }
 
+/// A value of [0, 1] as a u24 multiple of descriptor_quantum (the rounding BGM applies anyway).
+void write_quantized(Byte_writer& w, double value) {
+  const double v = std::min(std::max(value, 0.0), 1.0);
+  w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
+}
+
 void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
   const std::size_t r = static_cast<std::size_t>(d.pssd.rows()), cols = static_cast<std::size_t>(d.pssd.cols());
   const int bins = d.parameters.histogram_bins;
@@ -541,10 +547,7 @@ void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
       const std::size_t row = static_cast<std::size_t>(i);
       w.u16(static_cast<std::uint16_t>(totals[row]));
       for (std::size_t b = 0; b < row_bins; ++b) w.u16(counts[row * row_bins + b]);
-      for (int c = bins + 2; c < bins + 4; ++c) {
-        const double v = std::min(std::max(d.pssd(i, c), 0.0), 1.0);
-        w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
-      }
+      for (int c = bins + 2; c < bins + 4; ++c) write_quantized(w, d.pssd(i, c));
     }
   } else {
     w.f64s(d.pssd.data(), r * cols);
@@ -564,10 +567,7 @@ void write_compact_layout(Byte_writer& w, const Shape_descriptor& d) {
   for (std::size_t i : d.fiedler.order) w.u16(static_cast<std::uint16_t>(i));
   w.f64(d.fiedler.algebraic_connectivity);
   w.f64(std::isfinite(d.fiedler.fiedler_gap) ? d.fiedler.fiedler_gap : -1.0);  // -1: undefined (r <= 2)
-  for (Eigen::Index i = 0; i < d.sorted_feature.size(); ++i) {
-    const double v = std::min(std::max(d.sorted_feature(i), 0.0), 1.0);
-    w.u24(static_cast<std::uint32_t>(std::nearbyint(v / internal::descriptor_quantum)));
-  }
+  for (Eigen::Index i = 0; i < d.sorted_feature.size(); ++i) write_quantized(w, d.sorted_feature(i));
 }
 
 /// Every PSSD component and every distance divided by its maximum lies in [0, 1] by
@@ -591,9 +591,15 @@ void read_fiedler_order(Byte_reader& r, Shape_descriptor& d, std::size_t refs, b
   d.fiedler.fiedler_gap = gap < 0 ? std::numeric_limits<double>::infinity() : gap;
 }
 
-/// Checks the sorted feature just read (r levels of each of the c components): each component's
-/// values are a quantile function, so they must not decrease.
-void check_sorted_feature(Byte_reader& r, const Eigen::VectorXd& feature, std::size_t refs, std::size_t cols) {
+/// The sorted feature, r levels of each of the c components, as f64 (full layout) or as u24
+/// multiples of descriptor_quantum (compact): each component's values are a quantile function in
+/// [0, 1], so they must not decrease.
+void read_sorted_feature(Byte_reader& r, Shape_descriptor& d, std::size_t refs, std::size_t cols, bool wide) {
+  r.need((wide ? 8 : 3) * refs * cols);
+  Eigen::VectorXd& feature = d.sorted_feature;
+  feature.resize(static_cast<Eigen::Index>(refs * cols));
+  for (Eigen::Index i = 0; i < feature.size(); ++i)
+    feature(i) = unit_interval(r, wide ? r.f64() : r.u24() * internal::descriptor_quantum, "a sorted feature value");
   for (std::size_t c = 0; c < cols; ++c)
     for (std::size_t l = 1; l < refs; ++l)
       if (feature(static_cast<Eigen::Index>(c * refs + l)) < feature(static_cast<Eigen::Index>(c * refs + l - 1)))
@@ -635,13 +641,7 @@ void read_full_layout(Byte_reader& r, Shape_descriptor& d, bool with_sorted_feat
   r.need(8 * refs * cols);
   d.fiedler.feature.resize(static_cast<Eigen::Index>(refs * cols));
   for (std::size_t i = 0; i < refs * cols; ++i) d.fiedler.feature(static_cast<Eigen::Index>(i)) = r.f64();
-  if (with_sorted_feature) {
-    r.need(8 * refs * cols);
-    d.sorted_feature.resize(static_cast<Eigen::Index>(refs * cols));
-    for (std::size_t i = 0; i < refs * cols; ++i)
-      d.sorted_feature(static_cast<Eigen::Index>(i)) = unit_interval(r, r.f64(), "a sorted feature value");
-    check_sorted_feature(r, d.sorted_feature, refs, cols);
-  }
+  if (with_sorted_feature) read_sorted_feature(r, d, refs, cols, true);
   if (!r.at_end()) r.fail("unexpected data after the descriptor");
   // The stored feature must be the PSSD rows in the stored order.
   for (std::size_t k2 = 0; k2 < refs; ++k2)
@@ -711,14 +711,7 @@ void read_compact_layout(Byte_reader& r, Shape_descriptor& d, bool with_sorted_f
   d.eigenvalues.resize(k);
   for (double& lambda : d.eigenvalues) lambda = r.f64();
   read_fiedler_order(r, d, refs, false);
-  if (with_sorted_feature) {
-    r.need(3 * refs * cols);
-    d.sorted_feature.resize(static_cast<Eigen::Index>(refs * cols));
-    for (std::size_t i = 0; i < refs * cols; ++i)
-      d.sorted_feature(static_cast<Eigen::Index>(i)) =
-          unit_interval(r, r.u24() * internal::descriptor_quantum, "a sorted feature value");
-    check_sorted_feature(r, d.sorted_feature, refs, cols);
-  }
+  if (with_sorted_feature) read_sorted_feature(r, d, refs, cols, false);
   if (!r.at_end()) r.fail("unexpected data after the descriptor");
   // The feature is the PSSD rows in the stored order; the Fiedler vector itself is not stored.
   d.fiedler.block_size = cols;
@@ -744,6 +737,11 @@ std::uint32_t checked_isod_version(const std::string& path, const unsigned char*
 
 }  // namespace
 
+Isod_version isod_layout(std::uint32_t version) {
+  return version == 3 || version == static_cast<std::uint32_t>(Isod_version::compact) ? Isod_version::compact
+                                                                                      : Isod_version::full;
+}
+
 const char* isod_version_name(Isod_version version) {
   return version == Isod_version::compact ? "compact" : "full";
 }
@@ -752,7 +750,7 @@ void write_descriptor(const std::string& path, const Shape_descriptor& d, Isod_v
   if (version != Isod_version::full && version != Isod_version::compact)
     throw Parameter_error("write_descriptor: .isod layout " + std::to_string(static_cast<std::uint32_t>(version)) +
                           " does not exist (Isod_version::full or Isod_version::compact)");
-  if (d.sorted_feature.size() != d.pssd.size())
+  if (!d.has_sorted_feature())
     throw Parameter_error("write_descriptor: the descriptor of '" + d.name +
                           "' has no sorted feature of its samples (it was read from a .isod file of format "
                           "version 3 or older, or not made by describe_shape()): extract it again");
@@ -807,7 +805,7 @@ Shape_descriptor read_descriptor(const std::string& path, std::uint32_t* file_ve
   // Versions 1 to 3 have no sorted feature: Matching_method::sorted then sorts the PSSDs of the r
   // reference points instead of describing all of Q (descriptor_database.cpp).
   const bool with_sorted_feature = version >= static_cast<std::uint32_t>(Isod_version::full);
-  if (version == static_cast<std::uint32_t>(Isod_version::compact) || version == isod_version_3_compact)
+  if (isod_layout(version) == Isod_version::compact)
     read_compact_layout(r, d, with_sorted_feature);
   else
     read_full_layout(r, d, with_sorted_feature);

@@ -814,6 +814,8 @@ BOOST_AUTO_TEST_CASE(files_of_versions_1_to_3_are_still_read) {
   BOOST_TEST(dissimilarity(other, v2, Matching_method::sorted) == old_way);
   BOOST_TEST(dissimilarity(d, other, Matching_method::sorted) ==
              sorted_pssd_dissimilarity(d.sorted_feature, other.sorted_feature));
+  for (std::uint32_t version : {1u, 2u, 4u}) BOOST_TEST((isod_layout(version) == Isod_version::full));
+  for (std::uint32_t version : {3u, 5u}) BOOST_TEST((isod_layout(version) == Isod_version::compact));
   // A version 4 file cut to version 2's size is damaged, not old.
   bytes[4] = 4;
   write_bytes(folder.file("short.isod"), with_valid_checksum(bytes));

@@ -83,6 +83,9 @@ struct Shape_descriptor {
 
   /// r, the rows of the PSSD matrix.
   std::size_t number_of_references() const { return static_cast<std::size_t>(pssd.rows()); }
+  /// Whether sorted_feature is there (r x (B+4) values): false for a descriptor read from a
+  /// `.isod` file of format version 3 or older.
+  bool has_sorted_feature() const { return sorted_feature.size() > 0 && sorted_feature.size() == pssd.size(); }
 };
 
 /// What the pipeline computed on the way, for export and for the baselines of the benchmark.
@@ -224,8 +227,9 @@ std::uint32_t read_isod_version(const std::string& path);
 /// (Isod_version::compact) add the sorted feature of all samples (Shape_descriptor::sorted_feature).
 constexpr std::uint32_t isod_format_version = 5;
 
-/// The version of the compact layout before the sorted feature was stored.
-constexpr std::uint32_t isod_version_3_compact = 3;
+/// The layout of a file of format `version` (1 to isod_format_version): compact for versions 3
+/// and 5, full for 1, 2 and 4.
+Isod_version isod_layout(std::uint32_t version);
 
 /// The parameter fields of a version 1 file: the first entries of the parameter list.
 constexpr std::size_t isod_version_1_parameters = 14;
