@@ -180,20 +180,40 @@ double seconds_per_match(std::size_t n, const Pair_function& delta) {
   return best;
 }
 
-/// FV's online use: one query scanned against a 10,000-shape database (the shapes' features
-/// repeated), so that the per-comparison time is that of a memory-bound scan, not a cached one.
-double fiedler_scan_seconds(const std::vector<Fiedler_feature>& features) {
-  const std::size_t database_size = 10000, n = features.size();
-  Fiedler_database database(static_cast<std::size_t>(features[0].feature.size()), features[0].block_size);
-  database.reserve(database_size);
-  for (std::size_t k = 0; k < database_size; ++k) database.push_back(features[k % n]);
+/// The online use of a scanned method: each of the first 20 shapes scanned as a query against a
+/// database of `database_size` shapes (the shapes' features repeated), so that the per-comparison
+/// time is that of a memory-bound scan, not a cached one. `scan(i, out)` scans shape i.
+double scan_seconds(std::size_t n, std::size_t database_size, const std::function<void(std::size_t, double*)>& scan) {
   std::vector<double> distances(database_size), times;
   for (std::size_t i = 0; i < std::min<std::size_t>(n, 20); ++i) {
     const Clock::time_point t = Clock::now();
-    fiedler_scan(features[i], database, distances.data(), 1);
+    scan(i, distances.data());
     times.push_back(seconds_since(t) / static_cast<double>(database_size));
   }
   return median(times);
+}
+
+constexpr std::size_t scanned_database_size = 10000;
+
+/// FV's per-comparison time: fiedler_scan() of uint16 features (Fiedler_database's default).
+double fiedler_scan_seconds(const std::vector<Fiedler_feature>& features) {
+  Fiedler_database database(static_cast<std::size_t>(features[0].feature.size()), features[0].block_size);
+  database.reserve(scanned_database_size);
+  for (std::size_t k = 0; k < scanned_database_size; ++k) database.push_back(features[k % features.size()]);
+  return scan_seconds(features.size(), scanned_database_size,
+                      [&](std::size_t i, double* out) { fiedler_scan(features[i], database, out, 1); });
+}
+
+/// The sorted method's per-comparison time: sorted_pssd_scan() of uint16 features (the
+/// Sorted_feature_database's default), as FV's.
+double sorted_scan_seconds(const std::vector<Shape_descriptor>& descriptors) {
+  Sorted_feature_database database(static_cast<std::size_t>(descriptors[0].sorted_feature.size()));
+  database.reserve(scanned_database_size);
+  for (std::size_t k = 0; k < scanned_database_size; ++k)
+    database.push_back(descriptors[k % descriptors.size()].sorted_feature);
+  return scan_seconds(descriptors.size(), scanned_database_size, [&](std::size_t i, double* out) {
+    sorted_pssd_scan(descriptors[i].sorted_feature, database, out, 1);
+  });
 }
 
 void write_text(const std::string& path, const std::string& text) {
@@ -296,9 +316,8 @@ void our_rows(const Options& options, const std::vector<Shape_features>& f, std:
                    fiedler_scan_seconds(features)});
     // Beyond the paper: each PSSD component's distribution over all of Q (the sorted feature)
     // instead of the Fiedler order.
-    add("OurSorted " + std::to_string(r), [&](std::size_t i, std::size_t j) {
-      return dissimilarity(descriptors[i], descriptors[j], Matching_method::sorted);
-    });
+    out.push_back({"OurSorted " + std::to_string(r), dissimilarity_matrix(descriptors, Matching_method::sorted, options.jobs),
+                   sorted_scan_seconds(descriptors)});
   }
   if (options.families.count("Combined")) {
     out.push_back({"Combined", dissimilarity_matrix(descriptors, Matching_method::combined, options.jobs),
@@ -312,7 +331,6 @@ void our_rows(const Options& options, const std::vector<Shape_features>& f, std:
 /// Ours over each spectral distance asked for: the same methods on those descriptors.
 void spectral_rows(const Options& options, const std::vector<Shape_features>& f, std::vector<Method_matrix>& out) {
   const std::size_t n = f.size();
-  auto add = [&](const std::string& name, const Pair_function& delta) { add_row(out, n, options.jobs, name, delta); };
   for (const auto& [family, distance] : spectral_families()) {
     if (!options.families.count(family)) continue;
     std::vector<Shape_descriptor> spectral;
@@ -328,8 +346,8 @@ void spectral_rows(const Options& options, const std::vector<Shape_features>& f,
                    })});
     out.push_back({"OurFV " + std::to_string(spectral[0].number_of_references()) + suffix,
                    dissimilarity_matrix(spectral, Matching_method::fiedler, options.jobs), fiedler_scan_seconds(features)});
-    add("OurSorted " + std::to_string(spectral[0].number_of_references()) + suffix,
-        [&](std::size_t i, std::size_t j) { return dissimilarity(spectral[i], spectral[j], Matching_method::sorted); });
+    out.push_back({"OurSorted " + std::to_string(spectral[0].number_of_references()) + suffix,
+                   dissimilarity_matrix(spectral, Matching_method::sorted, options.jobs), sorted_scan_seconds(spectral)});
     out.push_back({"Combined" + suffix, dissimilarity_matrix(spectral, Matching_method::combined, options.jobs),
                    seconds_per_match(n, [&](std::size_t i, std::size_t j) {
                      return dissimilarity(spectral[i], spectral[j], Matching_method::combined);

@@ -8,7 +8,8 @@
 //  3. measures recall@10 of the two-stage search against exhaustive BGM on those databases;
 //  4. times the peers of the two stages in the same run (benchmark/scale_peers.py: scipy's
 //     cdist 'cityblock' over the same uint16 prefilter rows, linear_sum_assignment on one cost
-//     matrix) and prints every speed as a ratio to its peer.
+//     matrix) and prints every speed as a ratio to its peer, with the sorted method's scan of as
+//     many shapes (in memory) against the same cdist.
 // Speeds are printed, never checked: they depend on the machine.
 //
 // With --check FILE it only opens and verifies a packed database (exit code 1 and a message
@@ -394,15 +395,40 @@ void perturbed_recall(const std::vector<Shape_descriptor>& real, std::size_t siz
   others.print(std::to_string(size) + " perturbed shapes without the query's own copies (the same queries)");
 }
 
-/// Part 4: the scan and BGM against scipy's cdist and linear_sum_assignment on the smallest database.
-void print_peers(std::size_t smallest, const Query_costs& costs, const Options& options) {
+/// The sorted method's scan of `size` shapes from one core (the real shapes' stored sorted
+/// features repeated, uint16 in memory, the Sorted_feature_database's default): median seconds per
+/// shape over the queries. A packed file holds no sorted features; the rows have the FV rows' length.
+double sorted_scan_per_shape(const std::vector<Shape_descriptor>& real, std::size_t size, const Options& options) {
+  Sorted_feature_database database(static_cast<std::size_t>(real.front().sorted_feature.size()));
+  database.reserve(size);
+  for (std::size_t k = 0; k < size; ++k) database.push_back(real[k % real.size()].sorted_feature);
+  std::vector<double> distances(size), times;
+  for (std::size_t q : query_positions(real.size(), options.queries)) {
+    const auto start = Clock::now();
+    sorted_pssd_scan(real[q].sorted_feature, database, distances.data(), 1);
+    times.push_back(seconds_since(start) / static_cast<double>(size));
+  }
+  return median(times);
+}
+
+/// Part 4: the scans and BGM against scipy's cdist and linear_sum_assignment on the smallest database.
+void print_peers(const std::vector<Shape_descriptor>& real, std::size_t smallest, const Query_costs& costs,
+                 const Options& options) {
   const Peer_times peers = run_peers(packed_path(options, smallest), options);
   if (!peers.ok) return;
   const double scan = costs.scan_per_shape.at(smallest), bgm = costs.bgm_per_pair.at(smallest);
+  const bool have_sorted = std::all_of(real.begin(), real.end(), [&real](const Shape_descriptor& d) {
+    return d.has_sorted_feature() && d.sorted_feature.size() == real.front().sorted_feature.size();
+  });
+  const double sorted = have_sorted ? sorted_scan_per_shape(real, smallest, options) : 0.;
   std::cout << "\n### against the peers (same run)\n\n"
             << "FV prefilter scan, " << smallest << " shapes: isomatch " << 1e6 * scan
             << " us per shape, scipy cdist cityblock " << 1e6 * peers.cdist_per_row << " us per row: ratio "
             << scan / peers.cdist_per_row << "\n"
+            << (have_sorted ? "sorted scan (in memory), " + std::to_string(smallest) + " shapes: isomatch " +
+                                  std::to_string(1e6 * sorted) + " us per shape, against the same cdist: ratio " +
+                                  std::to_string(sorted / peers.cdist_per_row) + "\n"
+                            : "sorted scan: not timed (descriptors of .isod version 3 or older have no sorted feature)\n")
             << "BGM, one pair: isomatch " << 1e6 * bgm << " us (exact stage / K), scipy "
             << "linear_sum_assignment " << 1e6 * peers.linear_sum_assignment << " us on the cost matrix alone: ratio "
             << bgm / peers.linear_sum_assignment << "\n";
@@ -433,7 +459,7 @@ int run(const Options& options) {
   for (const auto& entry : options.recall) sizes.insert(entry.first);
   const Query_costs costs = timed_queries(real, sizes, options);
   for (const auto& [size, count] : options.recall) perturbed_recall(real, size, count, options);
-  print_peers(*sizes.begin(), costs, options);
+  print_peers(real, *sizes.begin(), costs, options);
   if (!options.keep)
     for (std::size_t size : sizes) fs::remove(packed_path(options, size));
   return 0;

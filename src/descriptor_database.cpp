@@ -88,11 +88,53 @@ Fiedler_database make_fiedler_database(const std::vector<Shape_descriptor>& desc
   return database;
 }
 
+/// The stored sorted features of `members` (equal r, each has_sorted_feature()) in a float32
+/// Sorted_feature_database, in the order of `members`.
+Sorted_feature_database make_sorted_feature_database(const std::vector<Shape_descriptor>& descriptors,
+                                                     const std::vector<std::size_t>& members) {
+  Sorted_feature_database database(static_cast<std::size_t>(descriptors[members.front()].sorted_feature.size()),
+                                   Feature_storage::float32);
+  database.reserve(members.size());
+  for (std::size_t k : members) database.push_back(descriptors[k].sorted_feature);
+  return database;
+}
+
 /// The indices of `descriptors` grouped by number of reference points, in increasing index order.
 std::map<std::size_t, std::vector<std::size_t>> groups_by_size(const std::vector<Shape_descriptor>& descriptors) {
   std::map<std::size_t, std::vector<std::size_t>> groups;
   for (std::size_t k = 0; k < descriptors.size(); ++k) groups[descriptors[k].number_of_references()].push_back(k);
   return groups;
+}
+
+/// The indices of the descriptors with a stored sorted feature, grouped by number of reference
+/// points (the pairs Matching_method::sorted compares by a scan), in increasing index order.
+std::map<std::size_t, std::vector<std::size_t>> sorted_feature_groups(const std::vector<Shape_descriptor>& descriptors) {
+  std::map<std::size_t, std::vector<std::size_t>> groups;
+  for (std::size_t k = 0; k < descriptors.size(); ++k)
+    if (descriptors[k].has_sorted_feature()) groups[descriptors[k].number_of_references()].push_back(k);
+  return groups;
+}
+
+/// Row i of Matching_method::sorted's upper triangle (pairs (i, j > i)): the scan of shape i's
+/// feature against its group's database where i has one, dissimilarity() for every other pair.
+void sorted_matrix_row(const std::vector<Shape_descriptor>& descriptors, std::size_t i,
+                       const std::map<std::size_t, std::vector<std::size_t>>& groups,
+                       const std::map<std::size_t, Sorted_feature_database>& databases, double* upper_row) {
+  const std::size_t n = descriptors.size(), ri = descriptors[i].number_of_references();
+  std::vector<bool> scanned(n, false);
+  if (descriptors[i].has_sorted_feature()) {
+    // The members after i: members are in increasing index order, as the database's features.
+    const std::vector<std::size_t>& members = groups.at(ri);
+    const auto after = static_cast<std::size_t>(std::upper_bound(members.begin(), members.end(), i) - members.begin());
+    std::vector<double> scan(members.size() - after);
+    sorted_pssd_scan(descriptors[i].sorted_feature, databases.at(ri), after, members.size(), scan.data(), 1);
+    for (std::size_t m = after; m < members.size(); ++m) {
+      upper_row[members[m]] = scan[m - after];
+      scanned[members[m]] = true;
+    }
+  }
+  for (std::size_t j = i + 1; j < n; ++j)
+    if (!scanned[j]) upper_row[j] = dissimilarity(descriptors[i], descriptors[j], Matching_method::sorted);
 }
 
 std::string read_file_bytes(const std::string& path) {
@@ -469,7 +511,14 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
   for (const Shape_descriptor& d : descriptors) require_same_parameters(descriptors.front(), d);
   // Row i holds the pairs (i, j > i), written by one thread only, then mirrored.
   std::vector<double> upper(n * n, 0.0);
-  if (method != Matching_method::fiedler) {
+  if (method == Matching_method::sorted) {
+    const auto groups = sorted_feature_groups(descriptors);
+    std::map<std::size_t, Sorted_feature_database> databases;
+    for (const auto& group : groups)
+      databases.emplace(group.first, make_sorted_feature_database(descriptors, group.second));
+    internal::parallel_for(n, threads,
+                           [&](std::size_t i) { sorted_matrix_row(descriptors, i, groups, databases, &upper[i * n]); });
+  } else if (method != Matching_method::fiedler) {
     internal::parallel_for(n, threads, [&](std::size_t i) {
       for (std::size_t j = i + 1; j < n; ++j) upper[i * n + j] = dissimilarity(descriptors[i], descriptors[j], method);
     });
@@ -515,7 +564,24 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
                                         Matching_method method, unsigned threads) {
   for (const Shape_descriptor& d : database) require_same_parameters(query, d);
   std::vector<double> distances(database.size(), 0.0);
-  if (method != Matching_method::fiedler) {
+  if (method == Matching_method::sorted) {
+    // The shapes with the query's r and a stored feature by a scan, the others by dissimilarity().
+    const std::size_t rq = query.number_of_references();
+    std::vector<std::size_t> same, other;
+    for (std::size_t k = 0; k < database.size(); ++k)
+      (query.has_sorted_feature() && database[k].has_sorted_feature() && database[k].number_of_references() == rq
+           ? same
+           : other)
+          .push_back(k);
+    if (!same.empty()) {
+      std::vector<double> scan(same.size());
+      sorted_pssd_scan(query.sorted_feature, make_sorted_feature_database(database, same), scan.data(), threads);
+      for (std::size_t m = 0; m < same.size(); ++m) distances[same[m]] = scan[m];
+    }
+    internal::parallel_for(other.size(), threads, [&](std::size_t m) {
+      distances[other[m]] = dissimilarity(query, database[other[m]], Matching_method::sorted);
+    });
+  } else if (method != Matching_method::fiedler) {
     internal::parallel_for(database.size(), threads,
                    [&](std::size_t k) { distances[k] = dissimilarity(query, database[k], method); });
   } else {

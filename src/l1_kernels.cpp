@@ -469,6 +469,61 @@ void sums_of_minima_two_orders(const std::uint16_t* query, const std::uint16_t* 
 #endif
 }
 
+double l1_one_order(const float* query, const float* x, std::size_t n) {
+#if defined(__AVX2__)
+  const __m256 sign = _mm256_set1_ps(-0.f);
+  auto term = [&](std::size_t k) {
+    return _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(query + k), _mm256_loadu_ps(x + k)));
+  };
+  __m256 s0 = _mm256_setzero_ps(), s1 = s0, s2 = s0, s3 = s0;
+  for (std::size_t k = 0; k < n; k += 32) {
+    prefetch_ahead(x + k);
+    prefetch_ahead(x + k + 16);
+    s0 = _mm256_add_ps(s0, term(k));
+    s1 = _mm256_add_ps(s1, term(k + 8));
+    s2 = _mm256_add_ps(s2, term(k + 16));
+    s3 = _mm256_add_ps(s3, term(k + 24));
+  }
+  return horizontal_sum(_mm256_add_ps(_mm256_add_ps(s0, s1), _mm256_add_ps(s2, s3)));
+#else
+  float partial[32] = {};
+  for (std::size_t k = 0; k < n; k += 32)
+    for (std::size_t l = 0; l < 32; ++l) partial[l] += std::abs(query[k + l] - x[k + l]);
+  double sum = 0.;
+  for (std::size_t l = 0; l < 32; ++l) sum += partial[l];
+  return sum;
+#endif
+}
+
+std::uint64_t sums_of_minima(const std::uint16_t* query, const std::uint16_t* x, std::size_t n) {
+#if defined(__AVX2__)
+  // As sums_of_minima_two_orders(): biased 16-bit minima added pairwise into 32-bit lanes, flushed
+  // to 64 bits every 2^13 steps.
+  const __m256i bias = _mm256_set1_epi16(static_cast<short>(0x8000));
+  const __m256i ones = _mm256_set1_epi16(1);
+  auto biased_minimum = [&](__m256i p, __m256i q) {
+    return _mm256_madd_epi16(_mm256_xor_si256(_mm256_min_epu16(p, q), bias), ones);
+  };
+  auto load = [](const std::uint16_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); };
+  std::int64_t total = 0;
+  for (std::size_t start = 0; start < n; start += std::size_t(32) << 13) {
+    const std::size_t end = std::min(n, start + (std::size_t(32) << 13));
+    __m256i s0 = _mm256_setzero_si256(), s1 = s0;
+    for (std::size_t k = start; k < end; k += 32) {
+      prefetch_ahead(x + k);
+      s0 = _mm256_add_epi32(s0, biased_minimum(load(query + k), load(x + k)));
+      s1 = _mm256_add_epi32(s1, biased_minimum(load(query + k + 16), load(x + k + 16)));
+    }
+    total += horizontal_sum(s0) + horizontal_sum(s1);
+  }
+  return static_cast<std::uint64_t>(total + static_cast<std::int64_t>(n) * 32768);
+#else
+  std::uint64_t sum = 0;
+  for (std::size_t k = 0; k < n; ++k) sum += std::min(query[k], x[k]);
+  return sum;
+#endif
+}
+
 }  // namespace internal
 
 }  // namespace isomatch

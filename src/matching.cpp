@@ -577,4 +577,69 @@ void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database
   });
 }
 
+namespace {
+
+std::size_t positive_feature_length(std::size_t length) {
+  if (length == 0) throw Parameter_error("Sorted_feature_database: a feature length of 0");
+  return length;
+}
+
+}  // namespace
+
+Sorted_feature_database::Sorted_feature_database(std::size_t feature_length, Feature_storage storage)
+    : m_rows(positive_feature_length(feature_length), feature_length, storage) {}
+
+void Sorted_feature_database::push_back(const Eigen::VectorXd& feature) {
+  if (static_cast<std::size_t>(feature.size()) != feature_length())
+    throw Parameter_error("Sorted_feature_database::push_back: a feature of " + std::to_string(feature.size()) +
+                          " values for a database of " + std::to_string(feature_length()));
+  if (storage() == Feature_storage::uint16)
+    for (double value : feature) to_fixed_point(value, "Sorted_feature_database::push_back");
+  Fiedler_feature one_block;
+  one_block.feature = feature;
+  one_block.block_size = feature_length();
+  m_rows.push_back(one_block);
+}
+
+void sorted_pssd_scan(const Eigen::VectorXd& query, const Sorted_feature_database& database,
+                      double* out_distances, unsigned threads) {
+  sorted_pssd_scan(query, database, 0, database.size(), out_distances, threads);
+}
+
+void sorted_pssd_scan(const Eigen::VectorXd& query, const Sorted_feature_database& database, std::size_t begin,
+                      std::size_t end, double* out_distances, unsigned threads) {
+  const Fiedler_database& rows = database.rows();
+  const std::size_t length = rows.feature_length(), stride = rows.stride();
+  if (static_cast<std::size_t>(query.size()) != length)
+    throw Parameter_error("sorted_pssd_scan: a feature of " + std::to_string(query.size()) +
+                          " values for a database of " + std::to_string(length));
+  if (begin > end || end > rows.size())
+    throw Parameter_error("sorted_pssd_scan: the range [" + std::to_string(begin) + ", " + std::to_string(end) +
+                          ") of a database of " + std::to_string(rows.size()) + " features");
+  const std::size_t count = end - begin;
+  if (rows.storage() == Feature_storage::uint16) {
+    std::vector<std::uint16_t> fixed_query(stride, 0);
+    for (std::size_t k = 0; k < length; ++k)
+      fixed_query[k] = to_fixed_point(query(static_cast<Eigen::Index>(k)), "sorted_pssd_scan");
+    const std::uint64_t query_sum = std::accumulate(fixed_query.begin(), fixed_query.end(), std::uint64_t(0));
+    const std::uint16_t* fixed = rows.fixed_data() + begin * stride;
+    const std::uint64_t* sums = rows.fixed_sums() + begin;
+    // sum |q - x| = sum q + sum x - 2 sum min(q, x), exact in integers (see fiedler_scan()).
+    scan_in_ranges(count, threads, [&](std::size_t first, std::size_t last) {
+      for (std::size_t k = first; k < last; ++k) {
+        const std::uint64_t minima = internal::sums_of_minima(fixed_query.data(), fixed + k * stride, stride);
+        out_distances[k] = static_cast<double>(query_sum + sums[k] - 2 * minima) / fixed_point_scale;
+      }
+    });
+    return;
+  }
+  std::vector<float> float_query(stride, 0.f);
+  for (std::size_t k = 0; k < length; ++k) float_query[k] = static_cast<float>(query(static_cast<Eigen::Index>(k)));
+  const float* values = rows.float_data() + begin * stride;
+  scan_in_ranges(count, threads, [&](std::size_t first, std::size_t last) {
+    for (std::size_t k = first; k < last; ++k)
+      out_distances[k] = internal::l1_one_order(float_query.data(), values + k * stride, stride);
+  });
+}
+
 }  // namespace isomatch

@@ -473,6 +473,9 @@ std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, co
                                                Matching_method method, const Search_options& search, unsigned threads,
                                                Search_timings* timings) {
   if (search.candidates == 0) throw Parameter_error("the two-stage search needs at least 1 candidate, got 0");
+  if (method == Matching_method::sorted)
+    throw Parameter_error(database.path() + ": a packed database holds no sorted features; search it by bgm, fv, "
+                          "shapedna or combined, or the descriptor database by sorted");
   if (query.parameters != database.parameters())
     throw Input_error(database.path() + ": the query '" + query.name + "' was made with\n  " +
                       query.parameters.to_string() + "\nbut the packed database holds descriptors made with\n  " +

@@ -505,7 +505,8 @@ BOOST_AUTO_TEST_CASE(different_numbers_of_reference_points) {
   mixed.push_back(truncated(d[5], 15, "strip_15"));
   for (Matching_method method : all_methods) {
     const Eigen::MatrixXd matrix = dissimilarity_matrix(mixed, method, 2);
-    const double tolerance = method == Matching_method::fiedler ? 1e-4 : 1e-12;
+    const bool scanned = method == Matching_method::fiedler || method == Matching_method::sorted;
+    const double tolerance = scanned ? 1e-4 : 1e-12;
     for (std::size_t i = 0; i < mixed.size(); ++i)
       for (std::size_t j = 0; j < mixed.size(); ++j) {
         if (i == j) continue;
@@ -535,8 +536,8 @@ BOOST_AUTO_TEST_CASE(comparing_other_parameters_is_refused) {
 
 BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pairs) {
   const auto& d = shapes();
-  // FV entries come from a float32 scan: within 1e-5 relative of the double computation
-  // (Feature_storage::float32 bounds the error by about 2^-23 L delta, L = 20 x 24 here).
+  // FV and sorted entries come from a float32 scan: within 1e-5 relative of the double
+  // computation (Feature_storage::float32 bounds the error by about 2^-23 L delta, L = 20 x 24 here).
   for (Matching_method method : all_methods) {
     const Eigen::MatrixXd m = dissimilarity_matrix(d, method, 1);
     BOOST_REQUIRE(m.rows() == static_cast<Eigen::Index>(d.size()));
@@ -546,7 +547,7 @@ BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pair
       BOOST_TEST(m(i, i) == 0.0);
       for (std::size_t j = i + 1; j < d.size(); ++j) {
         BOOST_TEST(m(i, j) >= 0.0);
-        if (method != Matching_method::fiedler)
+        if (method != Matching_method::fiedler && method != Matching_method::sorted)
           BOOST_TEST(m(i, j) == dissimilarity(d[i], d[j], method));
         else
           BOOST_TEST(m(i, j) == dissimilarity(d[i], d[j], method), boost::test_tools::tolerance(1e-5));
@@ -555,6 +556,28 @@ BOOST_AUTO_TEST_CASE(matrix_is_symmetric_with_zero_diagonal_and_matches_the_pair
   }
   BOOST_TEST(dissimilarity_matrix({}, Matching_method::bipartite).size() == 0);
   BOOST_TEST(dissimilarity_matrix({d[0]}, Matching_method::fiedler).size() == 1);
+}
+
+BOOST_AUTO_TEST_CASE(sorted_scans_the_stored_features_and_compares_the_others_pair_by_pair) {
+  // A descriptor without a stored sorted feature (read from a `.isod` of version 3 or older) is
+  // compared by dissimilarity() with every shape, both in the matrix and in a ranking; the pairs
+  // of shapes with stored features come from the float32 scan.
+  std::vector<Shape_descriptor> d = shapes();
+  d[2].sorted_feature.resize(0);
+  BOOST_REQUIRE(!d[2].has_sorted_feature());
+  const Eigen::MatrixXd matrix = dissimilarity_matrix(d, Matching_method::sorted, 2);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (std::size_t j = 0; j < d.size(); ++j) {
+      if (i == j) continue;
+      const double pair = dissimilarity(d[i], d[j], Matching_method::sorted);
+      if (i == 2 || j == 2) BOOST_TEST(matrix(i, j) == pair);
+      else BOOST_TEST(matrix(i, j) == pair, boost::test_tools::tolerance(1e-5));
+    }
+  for (std::size_t q = 0; q < d.size(); ++q) {
+    // The query's row j > q of the matrix is the same scan (or the same pair) as its ranking.
+    for (const Ranked_shape& ranked : rank_database(d[q], d, Matching_method::sorted, 2))
+      if (ranked.index > q) BOOST_TEST(ranked.dissimilarity == matrix(q, ranked.index));
+  }
 }
 
 BOOST_AUTO_TEST_CASE(matrix_does_not_depend_on_the_number_of_threads) {

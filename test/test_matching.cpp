@@ -1000,3 +1000,89 @@ BOOST_AUTO_TEST_CASE(sorted_pssd_dissimilarity_is_a_lower_bound_of_bgm_exact_in_
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(sorted_scan_matches_the_double_reference_in_both_storages) {
+  std::mt19937_64 rng(34);
+  for (std::size_t levels : {1u, 7u, 50u}) {
+    // Features of 24 components at `levels` levels, from twice as many samples.
+    auto feature = [&] {
+      return sorted_pssd_feature(random_descriptors(static_cast<Eigen::Index>(2 * levels), 20, rng), levels);
+    };
+    std::vector<Eigen::VectorXd> features;
+    for (int k = 0; k < 150; ++k) features.push_back(feature());
+    const std::size_t length = 24 * levels;
+    Sorted_feature_database floats(length, Feature_storage::float32), fixed(length);
+    BOOST_TEST((fixed.storage() == Feature_storage::uint16));  // the default
+    floats.reserve(features.size());
+    for (const Eigen::VectorXd& f : features) {
+      floats.push_back(f);
+      fixed.push_back(f);
+    }
+    BOOST_REQUIRE_EQUAL(floats.size(), features.size());
+    BOOST_TEST(floats.feature_length() == length);
+    const std::size_t stride = internal::round_up(length, 32);
+    BOOST_TEST(floats.memory_bytes() == features.size() * stride * sizeof(float));
+    BOOST_TEST(fixed.memory_bytes() == features.size() * (stride * 2u + 8u));
+    const Eigen::VectorXd query = feature();
+    for (Sorted_feature_database* database : {&floats, &fixed}) {
+      std::vector<double> one(features.size()), two(features.size()), all(features.size());
+      sorted_pssd_scan(query, *database, one.data(), 1);
+      sorted_pssd_scan(query, *database, two.data(), 2);
+      sorted_pssd_scan(query, *database, all.data(), 0);
+      BOOST_TEST(one == two);  // the same kernel on each row whatever the thread
+      BOOST_TEST(one == all);
+      // A range of the database gives the whole scan's numbers for those features.
+      for (const auto& [begin, end] : {std::pair<std::size_t, std::size_t>{0, 150}, {37, 150}, {5, 6}, {149, 150}, {80, 80}}) {
+        std::vector<double> part(end - begin + 1, -1.);
+        sorted_pssd_scan(query, *database, begin, end, part.data(), 2);
+        BOOST_TEST(std::equal(part.begin(), part.end() - 1, one.begin() + static_cast<std::ptrdiff_t>(begin)));
+        BOOST_TEST(part.back() == -1.);  // nothing written past the range
+      }
+      double ignored = 0.;
+      BOOST_CHECK_THROW(sorted_pssd_scan(query, *database, 10, 9, &ignored), Parameter_error);
+      BOOST_CHECK_THROW(sorted_pssd_scan(query, *database, 0, 151, &ignored), Parameter_error);
+      const double unit = std::ldexp(1., -24);
+      for (std::size_t k = 0; k < features.size(); ++k) {
+        const double exact = sorted_pssd_dissimilarity(query, features[k]);
+        if (database == &floats) {  // Feature_storage::float32's bound
+          const double bound = unit * (query.sum() + features[k].sum()) +
+                               unit * (static_cast<double>(stride) / 32. + 4.) * exact;
+          BOOST_TEST(std::abs(one[k] - exact) <= bound);
+        } else {  // uint16: exactly the L1 distance of the quantized values
+          long distance = 0;
+          for (Eigen::Index i = 0; i < query.size(); ++i)
+            distance += std::abs(std::lround(query(i) * 65535.) - std::lround(features[k](i) * 65535.));
+          BOOST_TEST(one[k] == static_cast<double>(distance) / 65535.);
+          BOOST_TEST(std::abs(one[k] - exact) <= static_cast<double>(length) / 65535.);
+        }
+      }
+      // A feature against itself is at 0; no second order is tried (its reversal is not at 0).
+      Sorted_feature_database self(length, database->storage());
+      self.push_back(query);
+      self.push_back(query.reverse());
+      double distances[2] = {-1., -1.};
+      sorted_pssd_scan(query, self, distances);
+      BOOST_TEST(distances[0] == 0.);
+      if (levels > 1) BOOST_TEST(distances[1] > 0.);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sorted_feature_database_rejects_features_that_do_not_fit) {
+  std::mt19937_64 rng(35);
+  const Eigen::VectorXd f = sorted_pssd_feature(random_descriptors(10, 20, rng), 5);
+  BOOST_CHECK_THROW(Sorted_feature_database(0), Parameter_error);
+  Sorted_feature_database other_length(f.size() + 1, Feature_storage::float32);
+  BOOST_CHECK_THROW(other_length.push_back(f), Parameter_error);
+  double out = 0.;
+  BOOST_CHECK_THROW(sorted_pssd_scan(f, other_length, &out), Parameter_error);
+  Sorted_feature_database fixed(static_cast<std::size_t>(f.size()));
+  Eigen::VectorXd out_of_range = f;
+  out_of_range(3) = 1.5;
+  BOOST_CHECK_THROW(fixed.push_back(out_of_range), Parameter_error);
+  BOOST_TEST(fixed.size() == 0u);  // nothing half-added
+  BOOST_CHECK_NO_THROW(fixed.push_back(f));
+  BOOST_CHECK_THROW(sorted_pssd_scan(out_of_range, fixed, &out), Parameter_error);
+  Sorted_feature_database floats(static_cast<std::size_t>(f.size()), Feature_storage::float32);
+  BOOST_CHECK_NO_THROW(floats.push_back(out_of_range));  // float32 stores any value
+}

@@ -293,6 +293,9 @@ BOOST_AUTO_TEST_CASE(packed_database_round_trips) {
   other.parameters.histogram_bins = 10;
   BOOST_TEST(input_error_of([&] { rank_packed_database(other, packed, Matching_method::bipartite, {}); }).find(path) == 0u);
   BOOST_CHECK_THROW(rank_packed_database(d[0], packed, Matching_method::bipartite, two_stage(0)), Parameter_error);
+  // The file stores no sorted features: that method is refused, naming the file, not answered by another.
+  BOOST_CHECK_EXCEPTION(rank_packed_database(d[0], packed, Matching_method::sorted, exhaustive()), Parameter_error,
+                        [&](const Parameter_error& e) { return std::string(e.what()).find(path) == 0u; });
 }
 
 BOOST_AUTO_TEST_CASE(a_damaged_or_truncated_packed_database_is_refused_naming_the_file) {

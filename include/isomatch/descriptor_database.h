@@ -293,9 +293,10 @@ double combined_dissimilarity(double bipartite, std::size_t references, double s
 ///    (dissimilarity_matrix() and rank_database() scan single-precision copies instead; the
 ///    values differ by about 1e-5 relative, see Feature_storage::float32).
 ///  - Matching_method::sorted: sorted_pssd_dissimilarity() of a.sorted_feature and
-///    b.sorted_feature (a descriptor read from a `.isod` file of format version 3 or older has
-///    none: a pair with such a descriptor is compared by both shapes' reference points' PSSDs
-///    sorted, as those versions did);
+///    b.sorted_feature, in double precision (dissimilarity_matrix() and rank_database() scan
+///    single-precision copies instead, as for FV); a descriptor read from a `.isod` file of
+///    format version 3 or older has none: a pair with such a descriptor is compared by both
+///    shapes' reference points' PSSDs sorted, as those versions did;
 ///  - Matching_method::shape_dna: the Euclidean distance of shape_dna(a) and shape_dna(b);
 ///  - Matching_method::combined: combined_dissimilarity() of BGM and weyl_spectrum_distance().
 /// Different numbers of reference points: see above.
@@ -320,6 +321,9 @@ double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Match
 ///    descriptors[i].fiedler against it, so the entries differ from dissimilarity() by at most
 ///    the float32 tolerance of Feature_storage. Pairs with different numbers of reference points
 ///    (see above) are computed as by dissimilarity(), in double precision.
+///  - sorted: the same with the stored sorted features, a Sorted_feature_database (float32) per
+///    number of reference points and sorted_pssd_scan(); pairs of different sizes, or with a
+///    descriptor without a stored feature, as by dissimilarity().
 /// Each entry is computed by the same code from the same data whatever the number of threads,
 /// so the matrix is the same, to the bit, for every value of `threads`.
 ///
@@ -344,12 +348,15 @@ struct Ranked_shape {
 /// overload with Search_options searches in two stages by default): ascending dissimilarity, ties
 /// by increasing position in `database` (so the ranking is deterministic). A database shape
 /// equal to the query (e.g. the query's own descriptor) is not removed: it comes first, at 0.
-///  - BGM, sorted, ShapeDNA, combined: dissimilarity(query, database[k], method) for every k.
+///  - BGM, ShapeDNA, combined: dissimilarity(query, database[k], method) for every k.
 ///  - FV: fiedler_scan() of the query against a Fiedler_database (float32) of the database
 ///    shapes with the query's number of reference points; the others as by dissimilarity().
 ///    For a query of the database, entries (i, j) with j > i of dissimilarity_matrix() are the
 ///    same numbers; the mirrored ones (j < i) come from the scan of j and agree within the float32
 ///    tolerance.
+///  - sorted: the same with sorted_pssd_scan() of the stored sorted features (a
+///    Sorted_feature_database, float32) of the shapes with the query's number of reference points,
+///    when the query and they have one; the others as by dissimilarity().
 ///
 /// @param query the query's descriptor
 /// @param database the database shapes, made with the query's parameters

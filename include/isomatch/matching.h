@@ -397,6 +397,58 @@ void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database
 void fiedler_scan(const Fiedler_feature& query, const Fiedler_rows_view& rows, double* out_distances,
                   unsigned threads = 1);
 
+/// The sorted features (sorted_pssd_feature()) of a set of shapes, all of one length, stored for
+/// sorted_pssd_scan() as a Fiedler_database stores FV features: one padded row a shape in the
+/// chosen Feature_storage (each row is one block, since a sorted feature has no block order to
+/// reverse). At r = 100, B = 20 a shape takes 4.8 KB in uint16, 9.6 KB in float32.
+class Sorted_feature_database {
+ public:
+  /// @param feature_length r * (B + 4), >= 1
+  /// @param storage number format of the stored values; default Feature_storage::uint16 (feature
+  ///        values lie in [0, 1], as the PSSD entries they are means of)
+  /// @throws Parameter_error if the length is 0
+  explicit Sorted_feature_database(std::size_t feature_length, Feature_storage storage = Feature_storage::uint16);
+
+  /// Appends a feature (its index is the previous size()).
+  /// @throws Parameter_error if its length differs from the database's, or (uint16) a value is
+  ///         outside [0, 1]
+  void push_back(const Eigen::VectorXd& feature);
+  /// Reserves memory for `count` features.
+  void reserve(std::size_t count) { m_rows.reserve(count); }
+
+  std::size_t size() const { return m_rows.size(); }                      ///< number of features
+  std::size_t feature_length() const { return m_rows.feature_length(); }  ///< values of a feature
+  Feature_storage storage() const { return m_rows.storage(); }            ///< float32 or 16-bit fixed point
+  std::size_t memory_bytes() const { return m_rows.memory_bytes(); }      ///< bytes of stored data
+  /// The stored rows (feature_length() values in one block each), as the scan reads them.
+  const Fiedler_database& rows() const { return m_rows; }
+
+ private:
+  Fiedler_database m_rows;
+};
+
+/// Matching_method::sorted's dissimilarities of a query against every feature of a database:
+/// out_distances[k] ~ sorted_pssd_dissimilarity(query, feature k), within the tolerance of the
+/// database's Feature_storage (float32: about 5e-6 relative at L = 2,400; uint16: at most
+/// L / 65535). The scan of fiedler_scan() in one order instead of two: each database row is read
+/// once against one query row held in cache.
+/// @param query a sorted feature of the database's length
+/// @param database the database
+/// @param out_distances array of database.size() values, written
+/// @param threads number of threads (the database is split into contiguous ranges); 0 = all
+///        hardware threads; default 1; the result does not depend on it
+/// @throws Parameter_error if the query's length differs from the database's, or (uint16) a query
+///         value is outside [0, 1]
+void sorted_pssd_scan(const Eigen::VectorXd& query, const Sorted_feature_database& database,
+                      double* out_distances, unsigned threads = 1);
+
+/// sorted_pssd_scan() of the database's features [begin, end) only (what an all-pairs matrix
+/// needs, row i against the features after i): out_distances[k - begin] for k in [begin, end),
+/// the same numbers as the whole scan.
+/// @throws Parameter_error as sorted_pssd_scan(), or if begin > end or end > database.size()
+void sorted_pssd_scan(const Eigen::VectorXd& query, const Sorted_feature_database& database, std::size_t begin,
+                      std::size_t end, double* out_distances, unsigned threads = 1);
+
 }  // namespace isomatch
 
 #endif  // ISOMATCH_MATCHING_H

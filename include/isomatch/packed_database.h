@@ -151,6 +151,7 @@ struct Search_timings {
 ///  - fv: the uint16 scan of the file, whatever the options (the in-memory exhaustive FV scans
 ///    float32 copies: the values differ by at most L / 65535, see Feature_storage::uint16).
 ///  - shapedna: the Euclidean distance of the stored vectors, whatever the options.
+///  - sorted: refused (the file stores no sorted features; a Descriptor_database scans them).
 ///
 /// @param query the query's descriptor, made with the database's parameters and r
 /// @param database the packed database
@@ -160,7 +161,7 @@ struct Search_timings {
 /// @param timings if not null, receives the seconds of the two stages
 /// @return as rank_database() with Search_options, indices into the packed database
 /// @throws Input_error naming the file if the query was made with other parameters or another r
-/// @throws Parameter_error if search.candidates is 0
+/// @throws Parameter_error if search.candidates is 0 or the method is sorted
 std::vector<Ranked_shape> rank_packed_database(const Shape_descriptor& query, const Packed_database& database,
                                                Matching_method method, const Search_options& search,
                                                unsigned threads = 1, Search_timings* timings = nullptr);

@@ -1,5 +1,6 @@
 // Vectorized distance kernels of the matching stage: descriptor-to-descriptor cost matrices for
-// bipartite matching, and the two-order L1 distance of a Fiedler feature against a database row.
+// bipartite matching, and the L1 distance of a feature against a database row (in the two block
+// orders of a Fiedler feature, or in one order for a sorted feature).
 // AVX2 code paths when the library is compiled with AVX2, scalar loops otherwise; the results
 // are the same up to rounding.
 #ifndef ISOMATCH_INTERNAL_L1_KERNELS_H
@@ -63,6 +64,15 @@ void l1_two_orders(const float* query, const float* reversed_query, const float*
 void sums_of_minima_two_orders(const std::uint16_t* query, const std::uint16_t* reversed_query,
                                const std::uint16_t* x, std::size_t n, std::uint64_t* forward,
                                std::uint64_t* reversed);
+
+/// L1 distance of a database row x to a query in one order (the sorted features' scan), with the
+/// float partial sums of l1_two_orders(): sum_k |query[k] - x[k]|.
+/// @pre n is a multiple of 32
+double l1_one_order(const float* query, const float* x, std::size_t n);
+
+/// Sum of minima on 16-bit fixed point values in one order, exact: sum_k min(query[k], x[k]).
+/// @pre n is a multiple of 32
+std::uint64_t sums_of_minima(const std::uint16_t* query, const std::uint16_t* x, std::size_t n);
 
 }  // namespace internal
 }  // namespace isomatch
