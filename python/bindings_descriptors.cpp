@@ -284,8 +284,8 @@ void bind_descriptor_functions(py::module_& m) {
         return dissimilarity(*a, *b, matching);
       }, py::arg("a"), py::arg("b"), py::arg("method") = "bgm",
       "The dissimilarity of two descriptors made with equal parameters: 'bgm' (bipartite matching of the\n"
-      "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'sorted' (L1 of the PSSD columns,\n"
-      "each sorted: a lower bound of bgm, as fast as fv), 'shapedna' (the area-scaled\n"
+      "PSSDs, delta*), 'fv' (Fiedler-ordered L1, delta_L*) (paper §4.2), 'sorted' (L1 of each PSSD component's\n"
+      "distribution over all samples: a lower bound of bgm at an L1 distance's cost), 'shapedna' (the area-scaled\n"
       "eigenvalues 2..11, Euclidean) or 'combined' (geometric mean of bgm per reference point and the\n"
       "Euclidean distance of the Weyl-normalized eigenvalues lambda_{j+1} area / (4 pi j), j = 1..20)\n"
       "(isomatch::dissimilarity).\n"
