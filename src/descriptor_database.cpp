@@ -99,6 +99,12 @@ Sorted_feature_database make_sorted_feature_database(const std::vector<Shape_des
   return database;
 }
 
+/// The position in `members` (indices in increasing order, as a group's database holds them) of
+/// the first member after index i: the rows an all-pairs matrix's row i scans.
+std::size_t members_after(const std::vector<std::size_t>& members, std::size_t i) {
+  return static_cast<std::size_t>(std::upper_bound(members.begin(), members.end(), i) - members.begin());
+}
+
 /// The indices of `descriptors` grouped by number of reference points, in increasing index order.
 std::map<std::size_t, std::vector<std::size_t>> groups_by_size(const std::vector<Shape_descriptor>& descriptors) {
   std::map<std::size_t, std::vector<std::size_t>> groups;
@@ -123,9 +129,8 @@ void sorted_matrix_row(const std::vector<Shape_descriptor>& descriptors, std::si
   const std::size_t n = descriptors.size(), ri = descriptors[i].number_of_references();
   std::vector<bool> scanned(n, false);
   if (descriptors[i].has_sorted_feature()) {
-    // The members after i: members are in increasing index order, as the database's features.
     const std::vector<std::size_t>& members = groups.at(ri);
-    const auto after = static_cast<std::size_t>(std::upper_bound(members.begin(), members.end(), i) - members.begin());
+    const std::size_t after = members_after(members, i);
     std::vector<double> scan(members.size() - after);
     sorted_pssd_scan(descriptors[i].sorted_feature, databases.at(ri), after, members.size(), scan.data(), 1);
     for (std::size_t m = after; m < members.size(); ++m) {
@@ -540,10 +545,10 @@ Eigen::MatrixXd dissimilarity_matrix(const std::vector<Shape_descriptor>& descri
     internal::parallel_for(n, threads, [&](std::size_t i) {
       const std::size_t ri = descriptors[i].number_of_references();
       const std::vector<std::size_t>& members = groups.at(ri);
-      std::vector<double> scan(members.size());
-      fiedler_scan(descriptors[i].fiedler, databases.at(ri), scan.data(), 1);
-      for (std::size_t m = 0; m < members.size(); ++m)
-        if (members[m] > i) upper[i * n + members[m]] = scan[m];
+      const std::size_t after = members_after(members, i);
+      std::vector<double> scan(members.size() - after);
+      fiedler_scan(descriptors[i].fiedler, databases.at(ri), after, members.size(), scan.data(), 1);
+      for (std::size_t m = after; m < members.size(); ++m) upper[i * n + members[m]] = scan[m - after];
       for (std::size_t j = i + 1; j < n; ++j) {
         const std::size_t rj = descriptors[j].number_of_references();
         if (rj == ri) continue;

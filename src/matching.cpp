@@ -556,19 +556,31 @@ void fiedler_scan(const Fiedler_feature& query, const Fiedler_rows_view& view, d
 
 void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database,
                   double* out_distances, unsigned threads) {
+  fiedler_scan(query, database, 0, database.size(), out_distances, threads);
+}
+
+void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database, std::size_t begin,
+                  std::size_t end, double* out_distances, unsigned threads) {
   require_fits(query, database, "fiedler_scan");
+  if (begin > end || end > database.size())
+    throw Parameter_error("fiedler_scan: the range [" + std::to_string(begin) + ", " + std::to_string(end) +
+                          ") of a database of " + std::to_string(database.size()) + " features");
+  const std::size_t stride = database.stride();
   if (database.storage() == Feature_storage::uint16) {
-    fiedler_scan(query, database.fixed_view(), out_distances, threads);
+    Fiedler_rows_view range = database.fixed_view();
+    range.rows += begin * stride;
+    range.sums += begin;
+    range.count = end - begin;
+    fiedler_scan(query, range, out_distances, threads);
     return;
   }
-  const std::size_t stride = database.stride();
   std::vector<float> float_query(2 * stride);
   auto convert = [](double x) { return static_cast<float>(x); };
   encode(query, false, stride, float_query.data(), convert);
   encode(query, true, stride, float_query.data() + stride, convert);
-  const float* rows = database.float_data();
-  scan_in_ranges(database.size(), threads, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) {
+  const float* rows = database.float_data() + begin * stride;
+  scan_in_ranges(end - begin, threads, [&](std::size_t first, std::size_t last) {
+    for (std::size_t k = first; k < last; ++k) {
       double forward, reversed;
       internal::l1_two_orders(float_query.data(), float_query.data() + stride, rows + k * stride, stride, &forward,
                               &reversed);

@@ -793,6 +793,12 @@ BOOST_AUTO_TEST_CASE(float_scan_matches_the_double_reference) {
     // Each vector is scanned by the same kernel whatever the thread that takes it.
     BOOST_TEST(one == two);
     BOOST_TEST(one == all);
+    // A range of the database gives the whole scan's numbers for those vectors.
+    std::vector<double> part(features.size() - 37);
+    fiedler_scan(query, database, 37, features.size(), part.data(), 2);
+    BOOST_TEST(std::equal(part.begin(), part.end(), one.begin() + 37));
+    BOOST_CHECK_THROW(fiedler_scan(query, database, 5, 4, part.data()), Parameter_error);
+    BOOST_CHECK_THROW(fiedler_scan(query, database, 0, features.size() + 1, part.data()), Parameter_error);
     const double q_norm = query.feature.cwiseAbs().sum();
     const double unit = std::ldexp(1., -24);
     for (std::size_t k = 0; k < features.size(); ++k) {
@@ -825,6 +831,9 @@ BOOST_AUTO_TEST_CASE(fixed_point_scan_is_the_exact_distance_of_the_quantized_val
   fiedler_scan(query, database, one.data(), 1);
   fiedler_scan(query, database, two.data(), 2);
   BOOST_TEST(one == two);
+  std::vector<double> part(3);  // a range: the same numbers, from the view of those rows
+  fiedler_scan(query, database, 100, 103, part.data());
+  BOOST_TEST(std::equal(part.begin(), part.end(), one.begin() + 100));
   auto quantize = [](const Eigen::VectorXd& f) {
     std::vector<long> q(static_cast<std::size_t>(f.size()));
     for (Eigen::Index i = 0; i < f.size(); ++i) q[static_cast<std::size_t>(i)] = std::lround(f(i) * 65535.);

@@ -318,7 +318,7 @@ double dissimilarity(const Shape_descriptor& a, const Shape_descriptor& b, Match
 ///    threads.
 ///  - FV: the features of the shapes with equal numbers of reference points are put once in a
 ///    Fiedler_database (Feature_storage::float32) and row i is fiedler_scan() of
-///    descriptors[i].fiedler against it, so the entries differ from dissimilarity() by at most
+///    descriptors[i].fiedler against the shapes after i in it, so the entries differ from dissimilarity() by at most
 ///    the float32 tolerance of Feature_storage. Pairs with different numbers of reference points
 ///    (see above) are computed as by dissimilarity(), in double precision.
 ///  - sorted: the same with the stored sorted features, a Sorted_feature_database (float32) per

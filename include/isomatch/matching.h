@@ -385,6 +385,13 @@ class Fiedler_database {
 void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database,
                   double* out_distances, unsigned threads = 1);
 
+/// fiedler_scan() of the database's vectors [begin, end) only (what an all-pairs matrix needs, row
+/// i against the vectors after i): out_distances[k - begin] for k in [begin, end), the same numbers
+/// as the whole scan.
+/// @throws Parameter_error as fiedler_scan(), or if begin > end or end > database.size()
+void fiedler_scan(const Fiedler_feature& query, const Fiedler_database& database, std::size_t begin,
+                  std::size_t end, double* out_distances, unsigned threads = 1);
+
 /// fiedler_scan() over uint16 rows held elsewhere (see Fiedler_rows_view): the same kernel and
 /// the same numbers as a Fiedler_database of Feature_storage::uint16 holding those rows.
 /// @param query feature of the query shape, of length rows.feature_length and block size
