@@ -569,39 +569,30 @@ std::vector<Ranked_shape> rank_database(const Shape_descriptor& query, const std
                                         Matching_method method, unsigned threads) {
   for (const Shape_descriptor& d : database) require_same_parameters(query, d);
   std::vector<double> distances(database.size(), 0.0);
-  if (method == Matching_method::sorted) {
-    // The shapes with the query's r and a stored feature by a scan, the others by dissimilarity().
+  if (method == Matching_method::fiedler || method == Matching_method::sorted) {
+    // The shapes the method scans (the query's r; for sorted, a stored feature on both sides),
+    // the others by dissimilarity().
+    const bool sorted = method == Matching_method::sorted;
     const std::size_t rq = query.number_of_references();
     std::vector<std::size_t> same, other;
-    for (std::size_t k = 0; k < database.size(); ++k)
-      (query.has_sorted_feature() && database[k].has_sorted_feature() && database[k].number_of_references() == rq
-           ? same
-           : other)
-          .push_back(k);
+    for (std::size_t k = 0; k < database.size(); ++k) {
+      const bool scanned = database[k].number_of_references() == rq &&
+                           (!sorted || (query.has_sorted_feature() && database[k].has_sorted_feature()));
+      (scanned ? same : other).push_back(k);
+    }
     if (!same.empty()) {
       std::vector<double> scan(same.size());
-      sorted_pssd_scan(query.sorted_feature, make_sorted_feature_database(database, same), scan.data(), threads);
+      if (sorted)
+        sorted_pssd_scan(query.sorted_feature, make_sorted_feature_database(database, same), scan.data(), threads);
+      else
+        fiedler_scan(query.fiedler, make_fiedler_database(database, same), scan.data(), threads);
       for (std::size_t m = 0; m < same.size(); ++m) distances[same[m]] = scan[m];
     }
-    internal::parallel_for(other.size(), threads, [&](std::size_t m) {
-      distances[other[m]] = dissimilarity(query, database[other[m]], Matching_method::sorted);
-    });
-  } else if (method != Matching_method::fiedler) {
-    internal::parallel_for(database.size(), threads,
-                   [&](std::size_t k) { distances[k] = dissimilarity(query, database[k], method); });
+    internal::parallel_for(other.size(), threads,
+                           [&](std::size_t m) { distances[other[m]] = dissimilarity(query, database[other[m]], method); });
   } else {
-    const std::size_t rq = query.number_of_references();
-    std::vector<std::size_t> same, other;
-    for (std::size_t k = 0; k < database.size(); ++k)
-      (database[k].number_of_references() == rq ? same : other).push_back(k);
-    if (!same.empty()) {
-      std::vector<double> scan(same.size());
-      fiedler_scan(query.fiedler, make_fiedler_database(database, same), scan.data(), threads);
-      for (std::size_t m = 0; m < same.size(); ++m) distances[same[m]] = scan[m];
-    }
-    internal::parallel_for(other.size(), threads, [&](std::size_t m) {
-      distances[other[m]] = dissimilarity(query, database[other[m]], Matching_method::fiedler);
-    });
+    internal::parallel_for(database.size(), threads,
+                           [&](std::size_t k) { distances[k] = dissimilarity(query, database[k], method); });
   }
   std::vector<Ranked_shape> ranking(database.size());
   for (std::size_t k = 0; k < database.size(); ++k) ranking[k] = {database[k].name, distances[k], k};
