@@ -420,16 +420,18 @@ void print_peers(const std::vector<Shape_descriptor>& real, std::size_t smallest
   const bool have_sorted = std::all_of(real.begin(), real.end(), [&real](const Shape_descriptor& d) {
     return d.has_sorted_feature() && d.sorted_feature.size() == real.front().sorted_feature.size();
   });
-  const double sorted = have_sorted ? sorted_scan_per_shape(real, smallest, options) : 0.;
   std::cout << "\n### against the peers (same run)\n\n"
             << "FV prefilter scan, " << smallest << " shapes: isomatch " << 1e6 * scan
             << " us per shape, scipy cdist cityblock " << 1e6 * peers.cdist_per_row << " us per row: ratio "
-            << scan / peers.cdist_per_row << "\n"
-            << (have_sorted ? "sorted scan (in memory), " + std::to_string(smallest) + " shapes: isomatch " +
-                                  std::to_string(1e6 * sorted) + " us per shape, against the same cdist: ratio " +
-                                  std::to_string(sorted / peers.cdist_per_row) + "\n"
-                            : "sorted scan: not timed (descriptors of .isod version 3 or older have no sorted feature)\n")
-            << "BGM, one pair: isomatch " << 1e6 * bgm << " us (exact stage / K), scipy "
+            << scan / peers.cdist_per_row << "\n";
+  if (have_sorted) {
+    const double sorted = sorted_scan_per_shape(real, smallest, options);
+    std::cout << "sorted scan (in memory), " << smallest << " shapes: isomatch " << 1e6 * sorted
+              << " us per shape, against the same cdist: ratio " << sorted / peers.cdist_per_row << "\n";
+  } else {
+    std::cout << "sorted scan: not timed (descriptors of .isod version 3 or older have no sorted feature)\n";
+  }
+  std::cout << "BGM, one pair: isomatch " << 1e6 * bgm << " us (exact stage / K), scipy "
             << "linear_sum_assignment " << 1e6 * peers.linear_sum_assignment << " us on the cost matrix alone: ratio "
             << bgm / peers.linear_sum_assignment << "\n";
 }
